@@ -1,0 +1,2 @@
+//! The offboard half of LaC: answers robots' keyframe queries with hazard reports
+//! produced by a vision-language model (or a simulation oracle).

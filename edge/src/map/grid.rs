@@ -1,0 +1,173 @@
+//! Grid geometry shared by every layer: resolution, size, world origin, and the
+//! conversions between world metres and cell indices (row-major, x fastest).
+
+use serde::{Deserialize, Serialize};
+
+/// A rectangle of cells, half-open: `x0 <= x < x1`, `y0 <= y < y1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct CellRect {
+    pub x0: usize,
+    pub y0: usize,
+    pub x1: usize,
+    pub y1: usize,
+}
+
+impl CellRect {
+    pub fn new(x0: usize, y0: usize, x1: usize, y1: usize) -> Self {
+        Self { x0, y0, x1, y1 }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x0 >= self.x1 || self.y0 >= self.y1
+    }
+
+    pub fn width(&self) -> usize {
+        self.x1.saturating_sub(self.x0)
+    }
+
+    pub fn height(&self) -> usize {
+        self.y1.saturating_sub(self.y0)
+    }
+
+    pub fn area(&self) -> usize {
+        self.width() * self.height()
+    }
+
+    /// Smallest rectangle holding both; an empty side is ignored.
+    pub fn union(&self, other: &CellRect) -> CellRect {
+        if self.is_empty() {
+            return *other;
+        }
+        if other.is_empty() {
+            return *self;
+        }
+        CellRect {
+            x0: self.x0.min(other.x0),
+            y0: self.y0.min(other.y0),
+            x1: self.x1.max(other.x1),
+            y1: self.y1.max(other.y1),
+        }
+    }
+
+    /// Grows the rectangle by `margin` cells on every side, clipped to `width x height`.
+    pub fn expand(&self, margin: usize, width: usize, height: usize) -> CellRect {
+        if self.is_empty() {
+            return *self;
+        }
+        CellRect {
+            x0: self.x0.saturating_sub(margin),
+            y0: self.y0.saturating_sub(margin),
+            x1: (self.x1 + margin).min(width),
+            y1: (self.y1 + margin).min(height),
+        }
+    }
+
+    /// Grows the rectangle to include cell `(x, y)`.
+    pub fn include(&mut self, x: usize, y: usize) {
+        if self.is_empty() {
+            *self = CellRect::new(x, y, x + 1, y + 1);
+        } else {
+            self.x0 = self.x0.min(x);
+            self.y0 = self.y0.min(y);
+            self.x1 = self.x1.max(x + 1);
+            self.y1 = self.y1.max(y + 1);
+        }
+    }
+}
+
+/// Size, resolution and placement of a grid in the world frame.
+///
+/// Cell `(x, y)` covers world `[origin_x + x*s, origin_x + (x+1)*s) x [origin_y + y*s, ...)`;
+/// storage is row-major with `index = y * width + x`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GridGeometry {
+    pub width: usize,
+    pub height: usize,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// World x of the outer corner of cell (0, 0).
+    pub origin_x: f64,
+    /// World y of the outer corner of cell (0, 0).
+    pub origin_y: f64,
+}
+
+impl GridGeometry {
+    pub fn new(width: usize, height: usize, resolution: f64, origin_x: f64, origin_y: f64) -> Self {
+        Self { width, height, resolution, origin_x, origin_y }
+    }
+
+    /// A grid of `width x height` cells centred on world point `(cx, cy)`.
+    pub fn centered(width: usize, height: usize, resolution: f64, cx: f64, cy: f64) -> Self {
+        let origin_x = cx - width as f64 * resolution / 2.0;
+        let origin_y = cy - height as f64 * resolution / 2.0;
+        Self { width, height, resolution, origin_x, origin_y }
+    }
+
+    pub fn len(&self) -> usize {
+        self.width * self.height
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn index(&self, x: usize, y: usize) -> usize {
+        y * self.width + x
+    }
+
+    pub fn full_rect(&self) -> CellRect {
+        CellRect::new(0, 0, self.width, self.height)
+    }
+
+    /// Cell holding world point `(wx, wy)`, or `None` outside the grid or for non-finite input.
+    pub fn world_to_cell(&self, wx: f64, wy: f64) -> Option<(usize, usize)> {
+        let (fx, fy) = self.world_to_cell_f(wx, wy);
+        if !(fx >= 0.0 && fy >= 0.0) {
+            return None;
+        }
+        let (x, y) = (fx as usize, fy as usize);
+        (x < self.width && y < self.height).then_some((x, y))
+    }
+
+    /// Continuous cell coordinates of a world point (cell (0,0) spans [0,1) x [0,1)).
+    pub fn world_to_cell_f(&self, wx: f64, wy: f64) -> (f64, f64) {
+        ((wx - self.origin_x) / self.resolution, (wy - self.origin_y) / self.resolution)
+    }
+
+    /// World coordinates of the centre of cell `(x, y)`.
+    pub fn cell_center(&self, x: usize, y: usize) -> (f64, f64) {
+        (
+            self.origin_x + (x as f64 + 0.5) * self.resolution,
+            self.origin_y + (y as f64 + 0.5) * self.resolution,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn world_cell_round_trip_hits_cell_centres() {
+        let g = GridGeometry::new(40, 30, 0.05, -1.0, 2.0);
+        for y in 0..g.height {
+            for x in 0..g.width {
+                let (wx, wy) = g.cell_center(x, y);
+                assert_eq!(g.world_to_cell(wx, wy), Some((x, y)));
+            }
+        }
+        assert_eq!(g.world_to_cell(-1.0001, 2.5), None);
+        assert_eq!(g.world_to_cell(-1.0 + 40.0 * 0.05, 2.5), None);
+        assert_eq!(g.world_to_cell(f64::NAN, 2.5), None);
+        assert_eq!(g.world_to_cell(-1.0, 2.0), Some((0, 0)));
+    }
+
+    #[test]
+    fn rect_union_and_expand_clip() {
+        let a = CellRect::new(2, 2, 4, 4);
+        let b = CellRect::new(10, 1, 11, 3);
+        assert_eq!(a.union(&b), CellRect::new(2, 1, 11, 4));
+        assert_eq!(a.expand(5, 8, 100), CellRect::new(0, 0, 8, 9));
+        assert_eq!(CellRect::default().union(&a), a);
+    }
+}

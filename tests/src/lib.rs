@@ -1,0 +1,1 @@
+//! Helpers shared by LaC's end-to-end tests that run several processes together.
