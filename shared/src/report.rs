@@ -47,7 +47,7 @@ pub struct HazardReport {
 }
 
 /// Why a hazard report was rejected; names the offending field.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum ReportError {
     #[error("hazard report is {size} bytes, limit {limit}")]
     TooLarge { size: usize, limit: usize },
