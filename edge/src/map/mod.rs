@@ -2,6 +2,28 @@
 //! and experience layers, Gaussian propagation of anxiety into cost, and fusion into
 //! the navigation map, all with bounded incremental updates on dense arrays.
 
+pub mod config;
+pub mod edt;
+pub mod engine;
+pub mod error;
+pub mod experience;
+pub mod export;
 pub mod grid;
+pub mod hazard;
+pub mod obstacle;
+pub mod prior;
+pub mod projection;
+pub mod propagate;
 
+pub use config::{
+    ForgettingPolicy, GaussianConfig, HazardConfig, MapConfig, PropagationAlgorithm, SigmaMethod,
+};
+pub use engine::{CostMapEngine, UpdateSummary};
+pub use error::MapError;
+pub use experience::EventGaussian;
 pub use grid::{CellRect, GridGeometry};
+pub use hazard::{LabelTable, NO_LABEL};
+pub use prior::PriorMap;
+pub use projection::{
+    Anxiety, DepthFrame, DepthPixels, HazardMasks, MaskedHazard, PinholeIntrinsics,
+};

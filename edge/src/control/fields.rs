@@ -1,0 +1,302 @@
+//! Per-call critic fields on a window of the cost grid around the robot: hazard cost,
+//! distance to the reference path, distance to lethal cells, their weighted sum per
+//! rollout step (sampled bilinearly) and the footprint collision mask (O(1) per point).
+
+use std::f64::consts::SQRT_2;
+
+use crate::map::GridGeometry;
+
+use super::distance::{DistanceScratch, bounded_squared_distance};
+use super::error::ControlError;
+
+/// Largest window the fields may cover (cells); keeps a tiny resolution from asking for
+/// gigabytes.
+pub const MAX_WINDOW_CELLS: usize = 16 << 20;
+
+/// A borrowed fused cost grid: values in [0, 1], 1 = obstacle.
+#[derive(Debug, Clone, Copy)]
+pub struct CostGridRef<'a> {
+    geometry: GridGeometry,
+    cells: &'a [f32],
+}
+
+impl<'a> CostGridRef<'a> {
+    /// Checks that `cells` matches the geometry and that the geometry is usable.
+    pub fn new(geometry: GridGeometry, cells: &'a [f32]) -> Result<Self, ControlError> {
+        if !(geometry.resolution.is_finite() && geometry.resolution > 0.0) {
+            return Err(ControlError::CostGridGeometry("resolution must be finite and > 0"));
+        }
+        if !(geometry.origin_x.is_finite() && geometry.origin_y.is_finite()) {
+            return Err(ControlError::CostGridGeometry("origin must be finite"));
+        }
+        let expected = geometry.width.checked_mul(geometry.height);
+        if expected != Some(cells.len()) {
+            return Err(ControlError::CostGridSize {
+                width: geometry.width,
+                height: geometry.height,
+                expected: expected.unwrap_or(usize::MAX),
+                actual: cells.len(),
+            });
+        }
+        Ok(Self { geometry, cells })
+    }
+
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    pub fn cells(&self) -> &'a [f32] {
+        self.cells
+    }
+
+    /// Cost of cell `(x, y)` (may lie outside the grid): clamped to [0, 1]; `unknown` outside
+    /// the grid and for non-finite values.
+    pub fn cost(&self, x: i64, y: i64, unknown: f32) -> f32 {
+        let g = &self.geometry;
+        if x < 0 || y < 0 || x as u64 >= g.width as u64 || y as u64 >= g.height as u64 {
+            return unknown;
+        }
+        let c = self.cells[y as usize * g.width + x as usize];
+        if c.is_finite() { c.clamp(0.0, 1.0) } else { unknown }
+    }
+}
+
+/// Per-call parameters of the fields.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FieldParams {
+    /// Half-size of the window around the robot (m).
+    pub reach: f64,
+    pub footprint_radius: f64,
+    pub lethal_cost: f32,
+    pub unknown_cost: f32,
+    pub clearance_distance: f64,
+    pub path_distance_cap: f64,
+    /// Weights per step (already divided by the number of steps).
+    pub hazard_weight: f32,
+    pub hazard_power: f32,
+    pub path_weight: f32,
+    pub clearance_weight: f32,
+}
+
+/// The fields of one control call. Window cell `(i, j)` is grid cell `(x0 + i, y0 + j)`;
+/// sampling coordinates put cell centres at integers.
+#[derive(Debug, Default)]
+pub(crate) struct CriticFields {
+    pub x0: i64,
+    pub y0: i64,
+    pub width: usize,
+    pub height: usize,
+    pub resolution: f64,
+    pub origin: (f64, f64),
+    /// Weighted per-step cost: hazard + path alignment + clearance.
+    pub stage: Vec<f32>,
+    /// 1 where a footprint centred anywhere in the cell may touch a lethal cell.
+    pub collide: Vec<u8>,
+    /// Components, for the breakdown of a single trajectory: raw cost in [0, 1], its
+    /// `hazard_power`, path distance (m, capped) and clearance ramp in [0, 1].
+    pub hazard: Vec<f32>,
+    pub hazard_powered: Vec<f32>,
+    pub path_distance: Vec<f32>,
+    pub clearance: Vec<f32>,
+    /// Lethal if the cell centre is closer than this to a lethal cell centre (m).
+    pub inflated_radius: f64,
+    seeds_lethal: Vec<bool>,
+    seeds_path: Vec<bool>,
+    d2: Vec<f32>,
+    scratch: DistanceScratch,
+}
+
+/// What a point of a rollout sees in the fields.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct FieldSample {
+    pub hazard: f32,
+    pub hazard_powered: f32,
+    pub path_distance: f32,
+    pub clearance: f32,
+    pub collides: bool,
+}
+
+impl CriticFields {
+    /// Rebuilds the fields for a robot at world `(rx, ry)`. `path_seeds` marks path cells:
+    /// it is given the seed-domain box in world coordinates and a `mark(wx, wy)` callback.
+    pub fn build(
+        &mut self,
+        grid: &CostGridRef<'_>,
+        robot: (f64, f64),
+        p: &FieldParams,
+        path_seeds: Option<&dyn Fn([f64; 4], &mut dyn FnMut(f64, f64))>,
+    ) -> Result<(), ControlError> {
+        let g = grid.geometry();
+        let res = g.resolution;
+        let (cx, cy) = g.world_to_cell_f(robot.0, robot.1);
+        let half = p.reach / res + 2.0;
+        let x0 = (cx - half).floor();
+        let y0 = (cy - half).floor();
+        let width = ((cx + half).ceil() - x0) as usize + 1;
+        let height = ((cy + half).ceil() - y0) as usize + 1;
+        if width.saturating_mul(height) > MAX_WINDOW_CELLS || !(x0.abs() < 1e15 && y0.abs() < 1e15) {
+            return Err(ControlError::CostGridGeometry(
+                "controller window (horizon reach / resolution) exceeds 16M cells",
+            ));
+        }
+        self.x0 = x0 as i64;
+        self.y0 = y0 as i64;
+        self.width = width;
+        self.height = height;
+        self.resolution = res;
+        self.origin = (g.origin_x, g.origin_y);
+        self.inflated_radius = p.footprint_radius + SQRT_2 * res;
+
+        let lethal_range = self.inflated_radius + p.clearance_distance;
+        let range = ((lethal_range.max(p.path_distance_cap) / res).ceil() as usize + 1).min(4096);
+        let (sw, sh) = (width + 2 * range, height + 2 * range);
+        let (sx0, sy0) = (self.x0 - range as i64, self.y0 - range as i64);
+        let n = width * height;
+
+        // Hazard values on the window, lethal seeds on the grown domain.
+        self.seeds_lethal.clear();
+        self.seeds_lethal.resize(sw * sh, false);
+        for j in 0..sh {
+            for i in 0..sw {
+                let c = grid.cost(sx0 + i as i64, sy0 + j as i64, p.unknown_cost);
+                self.seeds_lethal[j * sw + i] = c >= p.lethal_cost;
+            }
+        }
+        self.hazard.clear();
+        self.hazard.extend((0..n).map(|k| {
+            let (i, j) = ((k % width) as i64, (k / width) as i64);
+            grid.cost(self.x0 + i, self.y0 + j, p.unknown_cost).clamp(0.0, 1.0)
+        }));
+
+        // Distance to lethal cells.
+        self.d2.clear();
+        self.d2.resize(n, 0.0);
+        bounded_squared_distance(&self.seeds_lethal, width, height, range, &mut self.scratch, &mut self.d2);
+        let inflated = self.inflated_radius as f32;
+        let res32 = res as f32;
+        let cap_l = (range as f32) * res32;
+        self.clearance.clear();
+        self.collide.clear();
+        for &d2 in &self.d2 {
+            let d = (d2.sqrt() * res32).min(cap_l);
+            let free = d - inflated;
+            self.collide.push(u8::from(free < 0.0));
+            let ramp = if free < 0.0 {
+                1.0
+            } else if p.clearance_distance > 0.0 {
+                (1.0 - free / p.clearance_distance as f32).max(0.0)
+            } else {
+                0.0
+            };
+            self.clearance.push(ramp);
+        }
+
+        // Distance to the path.
+        self.path_distance.clear();
+        let cap_p = p.path_distance_cap as f32;
+        match path_seeds {
+            Some(seed_fn) => {
+                self.seeds_path.clear();
+                self.seeds_path.resize(sw * sh, false);
+                let bounds = [
+                    g.origin_x + sx0 as f64 * res,
+                    g.origin_y + sy0 as f64 * res,
+                    g.origin_x + (sx0 + sw as i64) as f64 * res,
+                    g.origin_y + (sy0 + sh as i64) as f64 * res,
+                ];
+                let seeds = &mut self.seeds_path;
+                let mut mark = |wx: f64, wy: f64| {
+                    let (fx, fy) = g.world_to_cell_f(wx, wy);
+                    let (i, j) = (fx.floor() as i64 - sx0, fy.floor() as i64 - sy0);
+                    if i >= 0 && j >= 0 && (i as usize) < sw && (j as usize) < sh {
+                        seeds[j as usize * sw + i as usize] = true;
+                    }
+                };
+                seed_fn(bounds, &mut mark);
+                bounded_squared_distance(&self.seeds_path, width, height, range, &mut self.scratch, &mut self.d2);
+                self.path_distance.extend(self.d2.iter().map(|&d2| (d2.sqrt() * res32).min(cap_p)));
+            }
+            None => self.path_distance.resize(n, cap_p),
+        }
+
+        // Weighted per-step cost.
+        self.hazard_powered.clear();
+        if p.hazard_power == 1.0 {
+            self.hazard_powered.extend_from_slice(&self.hazard);
+        } else {
+            self.hazard_powered.extend(self.hazard.iter().map(|h| h.powf(p.hazard_power)));
+        }
+        self.stage.clear();
+        let path_w = if path_seeds.is_some() { p.path_weight } else { 0.0 };
+        for k in 0..n {
+            self.stage.push(
+                p.hazard_weight * self.hazard_powered[k]
+                    + path_w * self.path_distance[k]
+                    + p.clearance_weight * self.clearance[k],
+            );
+        }
+        Ok(())
+    }
+
+    /// Sampling offsets: a point at world `(wx, wy)` has window coordinates
+    /// `((wx - robot.0) * inv_res + off.0, ...)` with cell centres at integers.
+    pub fn offsets(&self, robot: (f64, f64)) -> (f32, f32, f32) {
+        let inv = 1.0 / self.resolution;
+        let u = (robot.0 - self.origin.0) * inv - 0.5 - self.x0 as f64;
+        let v = (robot.1 - self.origin.1) * inv - 0.5 - self.y0 as f64;
+        (inv as f32, u as f32, v as f32)
+    }
+
+    /// Bilinear weighted stage cost and collision flag (of the cell holding the point) at
+    /// window coordinates `(u, v)`. Points off the window count as collisions.
+    #[inline(always)]
+    pub fn sample_stage(&self, u: f32, v: f32) -> (f32, bool) {
+        if !(u >= 0.0 && v >= 0.0) {
+            return (0.0, true);
+        }
+        let (iu, iv) = (u as usize, v as usize);
+        if iu + 1 >= self.width || iv + 1 >= self.height {
+            return (0.0, true);
+        }
+        let (fx, fy) = (u - iu as f32, v - iv as f32);
+        let w = self.width;
+        let i = iv * w + iu;
+        let s = &self.stage;
+        let (a, b, c, d) = (s[i], s[i + 1], s[i + w], s[i + w + 1]);
+        let top = a + fx * (b - a);
+        let bottom = c + fx * (d - c);
+        let near = i + usize::from(fx >= 0.5) + if fy >= 0.5 { w } else { 0 };
+        (top + fy * (bottom - top), self.collide[near] != 0)
+    }
+
+    /// All components at window coordinates `(u, v)` (bilinear, collision by nearest cell).
+    pub fn sample(&self, u: f32, v: f32) -> FieldSample {
+        // Off the window (never reached by a rollout, the window covers the reach): a
+        // collision without stage cost, as in `sample_stage`.
+        let off =
+            FieldSample { hazard: 0.0, hazard_powered: 0.0, path_distance: 0.0, clearance: 0.0, collides: true };
+        if !(u >= 0.0 && v >= 0.0) {
+            return off;
+        }
+        let (iu, iv) = (u as usize, v as usize);
+        if iu + 1 >= self.width || iv + 1 >= self.height {
+            return off;
+        }
+        let (fx, fy) = (u - iu as f32, v - iv as f32);
+        let w = self.width;
+        let i = iv * w + iu;
+        let bilinear = |f: &[f32]| {
+            let top = f[i] + fx * (f[i + 1] - f[i]);
+            let bottom = f[i + w] + fx * (f[i + w + 1] - f[i + w]);
+            top + fy * (bottom - top)
+        };
+        let near = i + usize::from(fx >= 0.5) + if fy >= 0.5 { w } else { 0 };
+        FieldSample {
+            hazard: bilinear(&self.hazard),
+            hazard_powered: bilinear(&self.hazard_powered),
+            path_distance: bilinear(&self.path_distance),
+            clearance: bilinear(&self.clearance),
+            collides: self.collide[near] != 0,
+        }
+    }
+}

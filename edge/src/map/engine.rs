@@ -1,0 +1,484 @@
+//! The cost-map engine: owns the window geometry, the three layers, propagation and
+//! fusion `M = max(obstacle, hazard cost, experience)`. Each update reports the region
+//! it changed and only that region (grown by the kernel reach) is recomputed.
+
+use super::config::{ForgettingPolicy, MapConfig};
+use super::error::MapError;
+use super::experience::{EventGaussian, ExperienceLayer};
+use super::grid::{CellRect, GridGeometry};
+use super::hazard::{HazardLayer, LabelTable};
+use super::obstacle::{ObstacleLayer, walk_ray};
+use super::prior::PriorMap;
+use super::projection::{Anxiety, DepthFrame, FrameObservation, HazardMasks, Projector};
+use super::propagate::{PropagationStats, Propagator};
+
+/// What one update did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UpdateSummary {
+    pub obstacle_changed: CellRect,
+    pub hazard_changed: CellRect,
+    /// Region whose fused cost was recomputed.
+    pub fused_region: CellRect,
+    pub propagation: PropagationStats,
+    pub valid_pixels: usize,
+    pub dropped_edge_pixels: usize,
+    pub out_of_grid_points: usize,
+    pub hazard_observations: usize,
+}
+
+/// The hazard cost map of one robot.
+#[derive(Debug)]
+pub struct CostMapEngine {
+    config: MapConfig,
+    geometry: GridGeometry,
+    obstacle: ObstacleLayer,
+    hazard: HazardLayer,
+    experience: ExperienceLayer,
+    labels: LabelTable,
+    propagator: Propagator,
+    hazard_cost: Vec<f32>,
+    fused: Vec<f32>,
+    prior: Option<PriorMap>,
+    projector: Projector,
+    observation: FrameObservation,
+    in_view: Vec<u32>,
+    view_stamp: Vec<u32>,
+    view_frame: u32,
+    changed: Vec<u32>,
+    change_pending: Vec<bool>,
+    recentered: bool,
+}
+
+impl CostMapEngine {
+    /// A window of `config.width x config.height` cells centred on world `(cx, cy)`.
+    pub fn new(config: MapConfig, cx: f64, cy: f64) -> Result<Self, MapError> {
+        config.validate()?;
+        let geometry = GridGeometry::centered(config.width, config.height, config.resolution, cx, cy);
+        let prior = match &config.obstacle.prior_map_yaml {
+            Some(path) => Some(PriorMap::load(path)?),
+            None => None,
+        };
+        Self::with_geometry(config, geometry, prior)
+    }
+
+    /// An engine on an explicit geometry (the window size in `config` is ignored).
+    pub fn with_geometry(
+        mut config: MapConfig,
+        geometry: GridGeometry,
+        prior: Option<PriorMap>,
+    ) -> Result<Self, MapError> {
+        config.width = geometry.width;
+        config.height = geometry.height;
+        config.resolution = geometry.resolution;
+        config.validate()?;
+        let n = geometry.len();
+        let mut engine = Self {
+            propagator: Propagator::new(&config.gaussian, geometry.resolution),
+            obstacle: ObstacleLayer::new(n),
+            hazard: HazardLayer::new(n),
+            experience: ExperienceLayer::new(n, config.experience.truncation_sigmas),
+            labels: LabelTable::default(),
+            hazard_cost: vec![0.0; n],
+            fused: vec![0.0; n],
+            prior,
+            projector: Projector::default(),
+            observation: FrameObservation::default(),
+            in_view: Vec::new(),
+            view_stamp: vec![0; n],
+            view_frame: 0,
+            changed: Vec::new(),
+            change_pending: vec![false; n],
+            recentered: false,
+            config,
+            geometry,
+        };
+        if engine.prior.is_some() {
+            engine.sample_prior(geometry.full_rect());
+            engine.fuse(geometry.full_rect());
+        }
+        Ok(engine)
+    }
+
+    pub fn config(&self) -> &MapConfig {
+        &self.config
+    }
+
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    pub fn labels(&self) -> &LabelTable {
+        &self.labels
+    }
+
+    pub fn labels_mut(&mut self) -> &mut LabelTable {
+        &mut self.labels
+    }
+
+    pub fn obstacle(&self) -> &ObstacleLayer {
+        &self.obstacle
+    }
+
+    pub fn hazard(&self) -> &HazardLayer {
+        &self.hazard
+    }
+
+    pub fn experience(&self) -> &ExperienceLayer {
+        &self.experience
+    }
+
+    pub fn propagator(&self) -> &Propagator {
+        &self.propagator
+    }
+
+    /// Propagated hazard cost in [0, 1].
+    pub fn hazard_cost(&self) -> &[f32] {
+        &self.hazard_cost
+    }
+
+    /// The fused navigation cost in [0, 1]; 1 = obstacle.
+    pub fn fused(&self) -> &[f32] {
+        &self.fused
+    }
+
+    /// Whether a cell's state is known (observed, prior, or carrying cost).
+    pub fn known(&self, i: usize) -> bool {
+        self.obstacle.known(i) || self.fused[i] > 0.0
+    }
+
+    /// Integrates one depth frame and its hazard masks.
+    pub fn integrate_frame(
+        &mut self,
+        frame: &DepthFrame<'_>,
+        masks: Option<&HazardMasks>,
+    ) -> Result<UpdateSummary, MapError> {
+        self.projector.project(
+            &self.config.projection,
+            &self.geometry,
+            frame,
+            masks,
+            &mut self.observation,
+        )?;
+        let obstacle_changed =
+            self.obstacle.integrate(&self.config.obstacle, &self.geometry, &self.observation);
+        let forgetting = !matches!(self.config.hazard.forgetting, ForgettingPolicy::Off);
+        if forgetting {
+            self.collect_in_view();
+        }
+        let obs = &self.observation;
+        let hazard_changed = self.hazard.integrate(
+            &self.config.hazard,
+            self.geometry.width,
+            &obs.hazard_hits,
+            if forgetting { &self.in_view } else { &[] },
+        );
+        let mut summary = UpdateSummary {
+            obstacle_changed,
+            hazard_changed,
+            valid_pixels: obs.valid_pixels,
+            dropped_edge_pixels: obs.dropped_edge_pixels,
+            out_of_grid_points: obs.out_of_grid_points,
+            hazard_observations: obs.hazard_hits.len(),
+            ..Default::default()
+        };
+        let (stats, fused) = self.refresh(hazard_changed, obstacle_changed);
+        summary.propagation = stats;
+        summary.fused_region = fused;
+        Ok(summary)
+    }
+
+    /// Cells in view this frame: ray endpoints and every cell a ray crossed.
+    fn collect_in_view(&mut self) {
+        self.view_frame = self.view_frame.wrapping_add(1);
+        if self.view_frame == 0 {
+            self.view_stamp.fill(0);
+            self.view_frame = 1;
+        }
+        let stamp = self.view_frame;
+        self.in_view.clear();
+        let width = self.geometry.width;
+        let from = self.observation.sensor_cell;
+        for &end in &self.observation.ray_ends {
+            let to = ((end as usize % width) as f64 + 0.5, (end as usize / width) as f64 + 0.5);
+            let (view_stamp, in_view) = (&mut self.view_stamp, &mut self.in_view);
+            walk_ray(&self.geometry, from, to, |c| {
+                if view_stamp[c] != stamp {
+                    view_stamp[c] = stamp;
+                    in_view.push(c as u32);
+                }
+            });
+        }
+    }
+
+    /// Recomputes hazard cost around `hazard_changed` and fuses the affected region.
+    fn refresh(&mut self, hazard_changed: CellRect, other_changed: CellRect) -> (PropagationStats, CellRect) {
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        let cost_region = hazard_changed.expand(self.propagator.max_radius(), w, h);
+        let stats = self.propagator.update(self.hazard.level(), w, h, cost_region, &mut self.hazard_cost);
+        let fuse_region = cost_region.union(&other_changed);
+        self.fuse(fuse_region);
+        (stats, fuse_region)
+    }
+
+    fn fuse(&mut self, rect: CellRect) {
+        let w = self.geometry.width;
+        for y in rect.y0..rect.y1 {
+            for i in y * w + rect.x0..y * w + rect.x1 {
+                let v = self.obstacle.cost(i).max(self.hazard_cost[i]).max(self.experience.value[i]).min(1.0);
+                if v != self.fused[i] {
+                    self.fused[i] = v;
+                    if !self.change_pending[i] {
+                        self.change_pending[i] = true;
+                        self.changed.push(i as u32);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Cells whose fused cost changed since the last call (for incremental planning),
+    /// and whether the window moved in between (then every cell index changed meaning).
+    pub fn take_changes(&mut self) -> (Vec<u32>, bool) {
+        for &c in &self.changed {
+            self.change_pending[c as usize] = false;
+        }
+        let recentered = std::mem::replace(&mut self.recentered, false);
+        (std::mem::take(&mut self.changed), recentered)
+    }
+
+    /// Sets the anxiety of every cell of `label` (a new score from the cloud).
+    pub fn rescore_label(&mut self, label: &str, anxiety: Anxiety) -> CellRect {
+        let Some(id) = self.labels.get(label) else { return CellRect::default() };
+        let changed = self.hazard.rescore_label(self.geometry.width, id, anxiety);
+        self.refresh(changed, CellRect::default());
+        changed
+    }
+
+    /// Adds an event Gaussian to the experience layer.
+    pub fn add_event(&mut self, event: EventGaussian) -> Result<CellRect, MapError> {
+        let rect = self.experience.add(&self.geometry, event)?;
+        self.fuse(rect);
+        Ok(rect)
+    }
+
+    /// Sets hazard cells directly: `(cell index, level, label id)`; level 0 with
+    /// `NO_LABEL` removes a cell. Used to restore snapshots, by tests and benchmarks.
+    pub fn set_hazard_cells(&mut self, cells: &[(usize, u8, u16)]) -> Result<UpdateSummary, MapError> {
+        let n = self.geometry.len();
+        let mut changed = CellRect::default();
+        let w = self.geometry.width;
+        for &(c, level, label) in cells {
+            if c >= n {
+                return Err(MapError::input("cell", format!("index {c} outside {n} cells")));
+            }
+            if level > 3 {
+                return Err(MapError::input("level", format!("{level} is outside 0..3")));
+            }
+            self.hazard.set_cell(c, level, label);
+            changed.include(c % w, c / w);
+        }
+        let (propagation, fused_region) = self.refresh(changed, CellRect::default());
+        Ok(UpdateSummary { hazard_changed: changed, fused_region, propagation, ..Default::default() })
+    }
+
+    /// Recomputes the whole map from the layers (what the reference does every frame).
+    pub fn rebuild(&mut self) -> PropagationStats {
+        let full = self.geometry.full_rect();
+        let stats = self.propagator.update(
+            self.hazard.level(),
+            self.geometry.width,
+            self.geometry.height,
+            full,
+            &mut self.hazard_cost,
+        );
+        self.fuse(full);
+        stats
+    }
+
+    /// Moves the window so it stays centred near the robot; returns the shift in cells
+    /// when it moved. Cells that stay in the window keep everything they knew.
+    pub fn follow(&mut self, robot_x: f64, robot_y: f64) -> Option<(i64, i64)> {
+        if !self.config.rolling || !(robot_x.is_finite() && robot_y.is_finite()) {
+            return None;
+        }
+        let g = self.geometry;
+        let cx = g.origin_x + g.width as f64 * g.resolution / 2.0;
+        let cy = g.origin_y + g.height as f64 * g.resolution / 2.0;
+        if (robot_x - cx).hypot(robot_y - cy) <= self.config.recenter_distance_m {
+            return None;
+        }
+        let dx = ((robot_x - cx) / g.resolution).round() as i64;
+        let dy = ((robot_y - cy) / g.resolution).round() as i64;
+        if dx == 0 && dy == 0 {
+            return None;
+        }
+        self.shift(dx, dy);
+        Some((dx, dy))
+    }
+
+    /// Shifts the window by `(dx, dy)` cells (new cell (x, y) = old cell (x+dx, y+dy)).
+    pub fn shift(&mut self, dx: i64, dy: i64) {
+        let g = &mut self.geometry;
+        g.origin_x += dx as f64 * g.resolution;
+        g.origin_y += dy as f64 * g.resolution;
+        let (w, h) = (g.width, g.height);
+        let o = &mut self.obstacle;
+        shift_grid(&mut o.log_odds, w, h, dx, dy, 0.0);
+        shift_grid(&mut o.observed, w, h, dx, dy, false);
+        shift_grid(&mut o.occupied, w, h, dx, dy, false);
+        shift_grid(&mut o.prior, w, h, dx, dy, super::obstacle::PRIOR_UNKNOWN);
+        let z = &mut self.hazard;
+        shift_grid(&mut z.level, w, h, dx, dy, 0);
+        shift_grid(&mut z.label, w, h, dx, dy, super::hazard::NO_LABEL);
+        shift_grid(&mut z.accepted, w, h, dx, dy, false);
+        shift_grid(&mut z.history, w, h, dx, dy, 0);
+        shift_grid(&mut z.history_frame, w, h, dx, dy, 0);
+        shift_grid(&mut z.pending, w, h, dx, dy, 0);
+        shift_grid(&mut z.pending_label, w, h, dx, dy, super::hazard::NO_LABEL);
+        shift_grid(&mut z.misses, w, h, dx, dy, 0);
+        shift_grid(&mut self.experience.value, w, h, dx, dy, 0.0);
+        shift_grid(&mut self.hazard_cost, w, h, dx, dy, 0.0);
+        shift_grid(&mut self.fused, w, h, dx, dy, 0.0);
+        self.change_pending.fill(false);
+        self.changed.clear();
+        self.recentered = true;
+        let r = self.propagator.max_radius();
+        let exposed = exposed_strips(w, h, dx, dy);
+        for rect in &exposed {
+            self.experience.rasterize(&self.geometry, *rect);
+            self.sample_prior(*rect);
+        }
+        // Cost near the edges may have come from cells that just left the window, and
+        // exposed cells may receive cost from cells that stayed: recompute both bands.
+        for rect in shift_dirty_bands(w, h, dx, dy, r) {
+            self.propagator.update(self.hazard.level(), w, h, rect, &mut self.hazard_cost);
+            self.fuse(rect);
+        }
+        for rect in exposed {
+            self.fuse(rect);
+        }
+        self.change_pending.fill(false);
+        self.changed.clear();
+    }
+
+    fn sample_prior(&mut self, rect: CellRect) {
+        let Some(prior) = &self.prior else { return };
+        for y in rect.y0..rect.y1 {
+            for x in rect.x0..rect.x1 {
+                let (wx, wy) = self.geometry.cell_center(x, y);
+                self.obstacle.prior[y * self.geometry.width + x] = prior.sample(wx, wy);
+            }
+        }
+    }
+
+    /// Anxiety levels as floats (0..3) for export.
+    pub fn anxiety_levels_f32(&self) -> Vec<f32> {
+        self.hazard.level().iter().map(|&l| f32::from(l)).collect()
+    }
+
+    /// Obstacle cost (0 or 1) for export.
+    pub fn obstacle_f32(&self) -> Vec<f32> {
+        (0..self.geometry.len()).map(|i| self.obstacle.cost(i)).collect()
+    }
+}
+
+/// Rectangles of cells that are new after a shift.
+fn exposed_strips(w: usize, h: usize, dx: i64, dy: i64) -> Vec<CellRect> {
+    let mut out = Vec::new();
+    let (wi, hi) = (w as i64, h as i64);
+    if dx.abs() >= wi || dy.abs() >= hi {
+        return vec![CellRect::new(0, 0, w, h)];
+    }
+    if dx > 0 {
+        out.push(CellRect::new((wi - dx) as usize, 0, w, h));
+    } else if dx < 0 {
+        out.push(CellRect::new(0, 0, (-dx) as usize, h));
+    }
+    if dy > 0 {
+        out.push(CellRect::new(0, (hi - dy) as usize, w, h));
+    } else if dy < 0 {
+        out.push(CellRect::new(0, 0, w, (-dy) as usize));
+    }
+    out
+}
+
+/// Bands whose hazard cost must be recomputed after a shift of `(dx, dy)` with kernel
+/// reach `r`: the exposed strips grown by `r`, and width-`r` bands at the edges whose
+/// neighbours left the window.
+fn shift_dirty_bands(w: usize, h: usize, dx: i64, dy: i64, r: usize) -> Vec<CellRect> {
+    let (wi, hi, ri) = (w as i64, h as i64, r as i64);
+    if dx.abs() >= wi || dy.abs() >= hi {
+        return vec![CellRect::new(0, 0, w, h)];
+    }
+    let clamp_x = |v: i64| v.clamp(0, wi) as usize;
+    let clamp_y = |v: i64| v.clamp(0, hi) as usize;
+    let mut out = Vec::new();
+    if dx > 0 {
+        out.push(CellRect::new(0, 0, clamp_x(ri), h));
+        out.push(CellRect::new(clamp_x(wi - dx - ri), 0, w, h));
+    } else if dx < 0 {
+        out.push(CellRect::new(0, 0, clamp_x(-dx + ri), h));
+        out.push(CellRect::new(clamp_x(wi - ri), 0, w, h));
+    }
+    if dy > 0 {
+        out.push(CellRect::new(0, 0, w, clamp_y(ri)));
+        out.push(CellRect::new(0, clamp_y(hi - dy - ri), w, h));
+    } else if dy < 0 {
+        out.push(CellRect::new(0, 0, w, clamp_y(-dy + ri)));
+        out.push(CellRect::new(0, clamp_y(hi - ri), w, h));
+    }
+    out.retain(|r| !r.is_empty());
+    out
+}
+
+/// Moves a row-major grid so that new `(x, y)` holds old `(x + dx, y + dy)`.
+fn shift_grid<T: Copy>(data: &mut [T], w: usize, h: usize, dx: i64, dy: i64, fill: T) {
+    let (wi, hi) = (w as i64, h as i64);
+    if dx.abs() >= wi || dy.abs() >= hi {
+        data.fill(fill);
+        return;
+    }
+    let rows: Box<dyn Iterator<Item = i64>> = if dy > 0 { Box::new(0..hi) } else { Box::new((0..hi).rev()) };
+    let (x_lo, x_hi) = ((-dx).max(0), (wi - dx).min(wi));
+    for y in rows {
+        let src_y = y + dy;
+        let dst = (y * wi) as usize;
+        if src_y < 0 || src_y >= hi {
+            data[dst..dst + w].fill(fill);
+            continue;
+        }
+        let src = (src_y * wi) as usize;
+        let n = (x_hi - x_lo) as usize;
+        data.copy_within(src + (x_lo + dx) as usize..src + (x_lo + dx) as usize + n, dst + x_lo as usize);
+        data[dst..dst + x_lo as usize].fill(fill);
+        data[dst + x_hi as usize..dst + w].fill(fill);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shift_grid_matches_direct_indexing() {
+        let (w, h) = (7usize, 5usize);
+        for dx in -8..=8i64 {
+            for dy in -6..=6i64 {
+                let old: Vec<i32> = (0..(w * h) as i32).collect();
+                let mut new = old.clone();
+                shift_grid(&mut new, w, h, dx, dy, -1);
+                for y in 0..h as i64 {
+                    for x in 0..w as i64 {
+                        let (sx, sy) = (x + dx, y + dy);
+                        let expect = if sx >= 0 && sy >= 0 && sx < w as i64 && sy < h as i64 {
+                            old[(sy * w as i64 + sx) as usize]
+                        } else {
+                            -1
+                        };
+                        assert_eq!(new[(y * w as i64 + x) as usize], expect, "dx {dx} dy {dy} at {x},{y}");
+                    }
+                }
+            }
+        }
+    }
+}

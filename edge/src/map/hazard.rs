@@ -1,0 +1,221 @@
+//! Hazard layer (the anxiety score map): per cell the accepted anxiety level 0..3 and
+//! the label it came from, behind a temporal filter (seen in k of the last n frames)
+//! and an optional forgetting policy for cells in view but no longer seen.
+
+use std::collections::HashMap;
+
+use super::config::{ForgettingPolicy, HazardConfig};
+use super::grid::CellRect;
+use super::projection::{Anxiety, HazardHit};
+
+/// No label in a cell.
+pub const NO_LABEL: u16 = u16::MAX;
+
+/// Interns hazard label strings as small ids shared by masks and cells.
+#[derive(Debug, Clone, Default)]
+pub struct LabelTable {
+    ids: HashMap<String, u16>,
+    names: Vec<String>,
+}
+
+impl LabelTable {
+    /// Id of `label` (normalised: trimmed, lower case, single spaces), adding it if new.
+    pub fn intern(&mut self, label: &str) -> u16 {
+        let key = normalize_label(label);
+        if let Some(&id) = self.ids.get(&key) {
+            return id;
+        }
+        let id = self.names.len().min(usize::from(NO_LABEL) - 1) as u16;
+        if usize::from(id) == self.names.len() {
+            self.names.push(key.clone());
+            self.ids.insert(key, id);
+        }
+        id
+    }
+
+    pub fn get(&self, label: &str) -> Option<u16> {
+        self.ids.get(&normalize_label(label)).copied()
+    }
+
+    pub fn name(&self, id: u16) -> Option<&str> {
+        self.names.get(usize::from(id)).map(String::as_str)
+    }
+
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+}
+
+/// Lower-cases, trims and collapses whitespace.
+pub fn normalize_label(label: &str) -> String {
+    label.split_whitespace().collect::<Vec<_>>().join(" ").to_lowercase()
+}
+
+/// Dense per-cell hazard state of the window.
+#[derive(Debug, Clone)]
+pub struct HazardLayer {
+    /// Accepted anxiety level (0 = none or detected-but-unscored).
+    pub(crate) level: Vec<u8>,
+    /// Label of the accepted (or pending) hazard; `NO_LABEL` if none.
+    pub(crate) label: Vec<u16>,
+    pub(crate) accepted: Vec<bool>,
+    /// Seen-as-hazard bits of recent frames (bit 0 = frame `history_frame`).
+    pub(crate) history: Vec<u16>,
+    pub(crate) history_frame: Vec<u32>,
+    /// Highest anxiety observed while the history is non-empty.
+    pub(crate) pending: Vec<u8>,
+    pub(crate) pending_label: Vec<u16>,
+    pub(crate) misses: Vec<u16>,
+    seen_stamp: Vec<u32>,
+    frame: u32,
+}
+
+fn rank(a: Anxiety) -> u8 {
+    match a {
+        Anxiety::Unscored => 0,
+        Anxiety::Level(l) => l,
+    }
+}
+
+impl HazardLayer {
+    pub fn new(cells: usize) -> Self {
+        Self {
+            level: vec![0; cells],
+            label: vec![NO_LABEL; cells],
+            accepted: vec![false; cells],
+            history: vec![0; cells],
+            history_frame: vec![0; cells],
+            pending: vec![0; cells],
+            pending_label: vec![NO_LABEL; cells],
+            misses: vec![0; cells],
+            seen_stamp: vec![0; cells],
+            frame: 0,
+        }
+    }
+
+    pub fn level(&self) -> &[u8] {
+        &self.level
+    }
+
+    pub fn labels(&self) -> &[u16] {
+        &self.label
+    }
+
+    pub fn is_hazard(&self, i: usize) -> bool {
+        self.accepted[i]
+    }
+
+    /// Number of accepted hazard cells.
+    pub fn count(&self) -> usize {
+        self.accepted.iter().filter(|&&a| a).count()
+    }
+
+    /// Applies one frame's hazard observations and, with forgetting on, its in-view
+    /// cells. Returns the rectangle of cells whose level changed.
+    pub fn integrate(
+        &mut self,
+        config: &HazardConfig,
+        width: usize,
+        hits: &[HazardHit],
+        in_view: &[u32],
+    ) -> CellRect {
+        self.frame = self.frame.wrapping_add(1);
+        if self.frame == 0 {
+            self.seen_stamp.fill(0);
+            self.history.fill(0);
+            self.frame = 1;
+        }
+        let frame = self.frame;
+        let window_mask: u16 = if config.window >= 16 { u16::MAX } else { (1u16 << config.window) - 1 };
+        let mut changed = CellRect::default();
+        for hit in hits {
+            let c = hit.cell as usize;
+            self.seen_stamp[c] = frame;
+            let age = frame.wrapping_sub(self.history_frame[c]);
+            let old = if age >= 16 { 0 } else { self.history[c] << age };
+            let recent = old & window_mask;
+            if recent == 0 {
+                self.pending[c] = 0;
+                self.pending_label[c] = NO_LABEL;
+            }
+            let bits = (old | 1) & window_mask;
+            self.history[c] = bits;
+            self.history_frame[c] = frame;
+            if self.pending_label[c] == NO_LABEL || rank(hit.anxiety) > self.pending[c] {
+                self.pending[c] = rank(hit.anxiety);
+                self.pending_label[c] = hit.label_id;
+            }
+            self.misses[c] = 0;
+            if bits.count_ones() >= config.min_hits {
+                let before = self.level[c];
+                if !self.accepted[c] || self.pending[c] > self.level[c] {
+                    self.level[c] = self.pending[c];
+                    self.label[c] = self.pending_label[c];
+                }
+                self.accepted[c] = true;
+                if self.level[c] != before {
+                    changed.include(c % width, c / width);
+                }
+            }
+        }
+        if let ForgettingPolicy::AfterMisses { frames } = config.forgetting {
+            for &cell in in_view {
+                let c = cell as usize;
+                if !self.accepted[c] || self.seen_stamp[c] == frame {
+                    continue;
+                }
+                self.misses[c] = self.misses[c].saturating_add(1);
+                if u32::from(self.misses[c]) >= frames {
+                    if self.level[c] != 0 {
+                        changed.include(c % width, c / width);
+                    }
+                    self.clear_cell(c);
+                }
+            }
+        }
+        changed
+    }
+
+    fn clear_cell(&mut self, c: usize) {
+        self.level[c] = 0;
+        self.label[c] = NO_LABEL;
+        self.accepted[c] = false;
+        self.history[c] = 0;
+        self.pending[c] = 0;
+        self.pending_label[c] = NO_LABEL;
+        self.misses[c] = 0;
+    }
+
+    /// Sets the anxiety of every accepted cell of `label` (a new score from the cloud,
+    /// including for cells detected before they were scored). Returns changed cells' bounds.
+    pub fn rescore_label(&mut self, width: usize, label: u16, anxiety: Anxiety) -> CellRect {
+        let mut changed = CellRect::default();
+        let level = rank(anxiety);
+        for c in 0..self.level.len() {
+            if self.accepted[c] && self.label[c] == label && self.level[c] != level {
+                self.level[c] = level;
+                changed.include(c % width, c / width);
+            }
+        }
+        changed
+    }
+
+    /// Removes every hazard cell (e.g. on an operator's reset).
+    pub fn clear(&mut self) {
+        for c in 0..self.level.len() {
+            self.clear_cell(c);
+        }
+    }
+
+    /// Sets a cell directly (restoring a snapshot, tests, benchmarks); level 0 with a
+    /// label is a detected but unscored hazard, level 0 without a label removes it.
+    pub fn set_cell(&mut self, c: usize, level: u8, label: u16) {
+        if level == 0 && label == NO_LABEL {
+            self.clear_cell(c);
+        } else {
+            self.level[c] = level.min(3);
+            self.label[c] = label;
+            self.accepted[c] = true;
+        }
+    }
+}

@@ -1,0 +1,401 @@
+//! Optimised D* Lite (Koenig & Likhachev 2002, Fig. 4): a backward incremental search from
+//! the goal that keeps `g`/`rhs` values between calls, so edge-cost changes and start moves
+//! (through the key modifier `k_m`) are repaired locally instead of replanned from scratch.
+
+use serde::Serialize;
+
+use super::graph::NO_CELL;
+use super::queue::{Key, KeyQueue};
+use super::{CostGraph, PlanError, PlannerConfig};
+use crate::map::{CellRect, GridGeometry};
+
+const INF: f64 = f64::INFINITY;
+
+/// Result of one [`DStarLite::compute`] call. `expanded` counts vertex expansions in that call.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum PlanOutcome {
+    /// A path exists; `cost` is its total edge cost (metres weighted by `1 + w x cost`).
+    Found { cost: f64, expanded: usize },
+    /// The start cannot reach the goal (including a blocked start or goal cell).
+    NoPath { expanded: usize },
+    /// The configured expansion budget ran out; call `compute` again to continue.
+    Incomplete { expanded: usize },
+}
+
+impl PlanOutcome {
+    pub fn cost(&self) -> Option<f64> {
+        match *self {
+            PlanOutcome::Found { cost, .. } => Some(cost),
+            _ => None,
+        }
+    }
+
+    pub fn expanded(&self) -> usize {
+        match *self {
+            PlanOutcome::Found { expanded, .. }
+            | PlanOutcome::NoPath { expanded }
+            | PlanOutcome::Incomplete { expanded } => expanded,
+        }
+    }
+}
+
+/// An incremental planner from a (moving) start cell to a goal cell on a [`CostGraph`].
+///
+/// Typical loop: [`compute`](Self::compute), [`path`](Self::path); then, as the robot moves
+/// and the map changes, [`move_start`](Self::move_start), [`update_costs`](Self::update_costs)
+/// and `compute` again, which only repairs what the changes invalidated.
+#[derive(Debug, Clone)]
+pub struct DStarLite {
+    graph: CostGraph,
+    g: Vec<f64>,
+    rhs: Vec<f64>,
+    queue: KeyQueue,
+    start: usize,
+    /// Start at the last edge-cost change (`s_last` of the paper).
+    last_start: usize,
+    goal: usize,
+    /// Key modifier: sum of heuristic distances the start moved between cost changes.
+    km: f64,
+    max_expansions: Option<usize>,
+    /// Outcome of the last finished `compute`; `None` once anything changed since.
+    outcome: Option<PlanOutcome>,
+    marks: Vec<u32>,
+    epoch: u32,
+}
+
+impl DStarLite {
+    /// Planner on `costs` (row-major per [`GridGeometry::index`], values in [0, 1], NaN for
+    /// unknown) from cell `start` to cell `goal`, both `(x, y)`. Errors name a bad grid,
+    /// value, configuration or an endpoint outside the grid. Blocked endpoints are allowed
+    /// and give [`PlanOutcome::NoPath`]; see [`super::nearest_free_cell`] to move them.
+    pub fn new(
+        geometry: GridGeometry,
+        costs: &[f32],
+        start: (usize, usize),
+        goal: (usize, usize),
+        config: PlannerConfig,
+    ) -> Result<Self, PlanError> {
+        let graph = CostGraph::new(geometry, costs, &config)?;
+        let start = graph.index_of("start", start)?;
+        let goal = graph.index_of("goal", goal)?;
+        let n = graph.len();
+        let mut planner = Self {
+            graph,
+            g: vec![INF; n],
+            rhs: vec![INF; n],
+            queue: KeyQueue::new(n),
+            start,
+            last_start: start,
+            goal,
+            km: 0.0,
+            max_expansions: config.max_expansions,
+            outcome: None,
+            marks: vec![0; n],
+            epoch: 0,
+        };
+        planner.reset_search();
+        Ok(planner)
+    }
+
+    pub fn graph(&self) -> &CostGraph {
+        &self.graph
+    }
+
+    pub fn geometry(&self) -> &GridGeometry {
+        self.graph.geometry()
+    }
+
+    pub fn start(&self) -> (usize, usize) {
+        self.graph.cell_of(self.start)
+    }
+
+    pub fn goal(&self) -> (usize, usize) {
+        self.graph.cell_of(self.goal)
+    }
+
+    /// Outcome of the last `compute`, or `None` when something changed since.
+    pub fn outcome(&self) -> Option<PlanOutcome> {
+        self.outcome
+    }
+
+    /// Vertices currently waiting in the priority queue.
+    pub fn queue_len(&self) -> usize {
+        self.queue.len()
+    }
+
+    /// Moves the start (the robot's cell). Cheap: the next `compute` reuses the search.
+    pub fn move_start(&mut self, start: (usize, usize)) -> Result<(), PlanError> {
+        let start = self.graph.index_of("start", start)?;
+        if start != self.start {
+            self.start = start;
+            self.outcome = None;
+        }
+        Ok(())
+    }
+
+    /// Sets a new goal. The search tree is rooted at the goal, so this starts it afresh.
+    pub fn set_goal(&mut self, goal: (usize, usize)) -> Result<(), PlanError> {
+        self.goal = self.graph.index_of("goal", goal)?;
+        self.reset_search();
+        Ok(())
+    }
+
+    /// Applies new raw costs `(cell index, value)` (value in [0, 1], NaN unknown; a repeated
+    /// index takes its last value). The whole batch is validated before anything changes.
+    /// Returns how many cells changed their effective cost.
+    pub fn update_costs(&mut self, changed: &[(usize, f32)]) -> Result<usize, PlanError> {
+        let mut effective = Vec::with_capacity(changed.len());
+        for &(index, raw) in changed {
+            self.graph.check_index(index)?;
+            effective.push((index, self.graph.effective_cost(index, raw)?));
+        }
+        // Last value wins for repeated indices; keep only real changes.
+        let epoch = self.next_epoch();
+        let mut changes = Vec::with_capacity(effective.len());
+        for &(index, value) in effective.iter().rev() {
+            if self.marks[index] != epoch {
+                self.marks[index] = epoch;
+                if value != self.graph.effective(index) {
+                    changes.push((index, value));
+                }
+            }
+        }
+        if changes.is_empty() {
+            return Ok(0);
+        }
+        self.apply_changes(&changes);
+        Ok(changes.len())
+    }
+
+    /// Diffs `costs` (a full grid, same layout as at construction) against the planner's
+    /// copy inside `rect` and applies the differences, e.g. with the bounds a map layer
+    /// reports as changed.
+    pub fn update_rect(&mut self, rect: CellRect, costs: &[f32]) -> Result<usize, PlanError> {
+        let geometry = *self.graph.geometry();
+        if costs.len() != self.graph.len() {
+            return Err(PlanError::CostsLength {
+                expected: self.graph.len(),
+                got: costs.len(),
+                width: geometry.width,
+                height: geometry.height,
+            });
+        }
+        let (x1, y1) = (rect.x1.min(geometry.width), rect.y1.min(geometry.height));
+        let mut changed = Vec::new();
+        for y in rect.y0.min(y1)..y1 {
+            for x in rect.x0.min(x1)..x1 {
+                let index = geometry.index(x, y);
+                let value = self.graph.effective_cost(index, costs[index])?;
+                if value != self.graph.effective(index) {
+                    changed.push((index, costs[index]));
+                }
+            }
+        }
+        self.update_costs(&changed)
+    }
+
+    /// Runs (or resumes) the search until the start's cost is known or proven infinite.
+    /// Terminates: without a budget each vertex is expanded at most twice per call.
+    pub fn compute(&mut self) -> PlanOutcome {
+        let (start, goal) = (self.start, self.goal);
+        if start != goal && !(self.graph.is_passable(start) && self.graph.is_passable(goal)) {
+            return self.finish(PlanOutcome::NoPath { expanded: 0 });
+        }
+        let budget = self.max_expansions.unwrap_or(usize::MAX);
+        let mut expanded = 0usize;
+        loop {
+            let top = self.queue.top();
+            let start_key = self.key(start);
+            let top_below_start = top.is_some_and(|(k, _)| k.less_than(&start_key));
+            if !(top_below_start || self.rhs[start] > self.g[start]) {
+                break;
+            }
+            let Some((k_old, u)) = top else { break };
+            if expanded >= budget {
+                self.outcome = None;
+                return PlanOutcome::Incomplete { expanded };
+            }
+            let k_new = self.key(u);
+            if k_old.less_than(&k_new) {
+                self.queue.push_or_update(u, k_new);
+                continue;
+            }
+            expanded += 1;
+            let edges = self.graph.edges(u);
+            if self.g[u] > self.rhs[u] {
+                // Overconsistent: settle g(u) and relax its predecessors.
+                self.g[u] = self.rhs[u];
+                self.queue.remove(u);
+                let gu = self.g[u];
+                for (v, c) in edges {
+                    let v = v as usize;
+                    if c.is_finite() && v != goal && c + gu < self.rhs[v] {
+                        self.rhs[v] = c + gu;
+                        self.update_vertex(v);
+                    }
+                }
+            } else {
+                // Underconsistent: raise g(u) to infinity and repair whoever relied on it.
+                let g_old = self.g[u];
+                self.g[u] = INF;
+                for (v, c) in edges {
+                    let v = v as usize;
+                    if c.is_finite() && v != goal && self.rhs[v] == c + g_old {
+                        self.rhs[v] = self.best_rhs(v);
+                        self.update_vertex(v);
+                    }
+                }
+                self.update_vertex(u);
+            }
+        }
+        let cost = self.rhs[start];
+        let outcome = if cost.is_finite() {
+            PlanOutcome::Found { cost, expanded }
+        } else {
+            PlanOutcome::NoPath { expanded }
+        };
+        tracing::debug!(?outcome, queued = self.queue.len(), "d* lite compute");
+        self.finish(outcome)
+    }
+
+    /// The planned cells `(x, y)` from start to goal (both included), or `None` when the
+    /// last `compute` found no path or anything changed since it ran.
+    pub fn path(&self) -> Option<Vec<(usize, usize)>> {
+        let Some(PlanOutcome::Found { .. }) = self.outcome else { return None };
+        let mut cells = vec![self.graph.cell_of(self.start)];
+        let mut current = self.start;
+        while current != self.goal {
+            if cells.len() > self.graph.len() {
+                tracing::error!("path extraction exceeded the grid size; search state is inconsistent");
+                return None;
+            }
+            let mut best = (INF, NO_CELL);
+            for (v, c) in self.graph.edges(current) {
+                if c.is_finite() {
+                    let through = c + self.g[v as usize];
+                    if through < best.0 {
+                        best = (through, v);
+                    }
+                }
+            }
+            if !best.0.is_finite() {
+                tracing::error!(cell = current, "path extraction reached a dead end");
+                return None;
+            }
+            current = best.1 as usize;
+            cells.push(self.graph.cell_of(current));
+        }
+        Some(cells)
+    }
+
+    /// [`path`](Self::path) as world coordinates of the cell centres.
+    pub fn path_world(&self) -> Option<Vec<(f64, f64)>> {
+        self.path().map(|p| super::path_to_world(self.graph.geometry(), &p))
+    }
+
+    fn finish(&mut self, outcome: PlanOutcome) -> PlanOutcome {
+        self.outcome = Some(outcome);
+        outcome
+    }
+
+    fn reset_search(&mut self) {
+        self.g.fill(INF);
+        self.rhs.fill(INF);
+        self.queue.clear();
+        self.km = 0.0;
+        self.last_start = self.start;
+        self.rhs[self.goal] = 0.0;
+        let key = Key(self.graph.heuristic(self.start, self.goal), 0.0);
+        self.queue.push_or_update(self.goal, key);
+        self.outcome = None;
+    }
+
+    fn key(&self, s: usize) -> Key {
+        let m = self.g[s].min(self.rhs[s]);
+        if m.is_finite() {
+            Key(m + self.graph.heuristic(self.start, s) + self.km, m)
+        } else {
+            Key::INFINITE
+        }
+    }
+
+    fn update_vertex(&mut self, u: usize) {
+        if self.g[u] != self.rhs[u] {
+            let key = self.key(u);
+            self.queue.push_or_update(u, key);
+        } else {
+            self.queue.remove(u);
+        }
+    }
+
+    /// `min over successors s' of c(u, s') + g(s')`.
+    fn best_rhs(&self, u: usize) -> f64 {
+        let mut best = INF;
+        for (v, c) in self.graph.edges(u) {
+            if c.is_finite() {
+                best = best.min(c + self.g[v as usize]);
+            }
+        }
+        best
+    }
+
+    fn next_epoch(&mut self) -> u32 {
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.marks.fill(0);
+            self.epoch = 1;
+        }
+        self.epoch
+    }
+
+    /// The edge-change part of the main loop of Fig. 4: every vertex whose outgoing edges
+    /// may change (the 3x3 block around each changed cell, since a cell's passability also
+    /// gates the diagonals beside it) compares old and new edge costs and repairs its rhs.
+    fn apply_changes(&mut self, changes: &[(usize, f32)]) {
+        let geometry = *self.graph.geometry();
+        let epoch = self.next_epoch();
+        let mut affected = Vec::with_capacity(changes.len() * 3);
+        for &(index, _) in changes {
+            let (x, y) = self.graph.cell_of(index);
+            for ny in y.saturating_sub(1)..(y + 2).min(geometry.height) {
+                for nx in x.saturating_sub(1)..(x + 2).min(geometry.width) {
+                    let n = geometry.index(nx, ny);
+                    if self.marks[n] != epoch {
+                        self.marks[n] = epoch;
+                        affected.push(n);
+                    }
+                }
+            }
+        }
+        let old_edges: Vec<[(u32, f64); 8]> = affected.iter().map(|&u| self.graph.edges(u)).collect();
+        for &(index, value) in changes {
+            self.graph.set_effective(index, value);
+        }
+        self.km += self.graph.heuristic(self.last_start, self.start);
+        self.last_start = self.start;
+        for (&u, old) in affected.iter().zip(&old_edges) {
+            let new = self.graph.edges(u);
+            let mut touched = false;
+            for ((v, c_new), &(_, c_old)) in new.into_iter().zip(old) {
+                if v == NO_CELL || c_old == c_new {
+                    continue;
+                }
+                touched = true;
+                if u == self.goal {
+                    continue;
+                }
+                let gv = self.g[v as usize];
+                if c_old > c_new {
+                    self.rhs[u] = self.rhs[u].min(c_new + gv);
+                } else if self.rhs[u].is_finite() && self.rhs[u] == c_old + gv {
+                    self.rhs[u] = self.best_rhs(u);
+                }
+            }
+            if touched {
+                self.update_vertex(u);
+            }
+        }
+        self.outcome = None;
+    }
+}

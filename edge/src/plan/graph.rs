@@ -1,0 +1,231 @@
+//! The planning graph over a cost grid: 8-connected cells, edge cost = step length in metres
+//! x (1 + w x max of the two cells' costs), impassable cells and the diagonal corner rule,
+//! and the octile heuristic that is consistent with those costs.
+
+use std::f64::consts::SQRT_2;
+
+use super::{CornerRule, PlanError, PlannerConfig};
+use crate::map::GridGeometry;
+
+/// Neighbour offsets `(dx, dy)`: the four orthogonal steps, then the four diagonals.
+/// Direction `d` and `(d + 2) % 4` (orthogonal) or `4 + (d - 2) % 4` (diagonal) are opposite.
+pub const NEIGHBOUR_OFFSETS: [(isize, isize); 8] =
+    [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)];
+
+/// Largest grid the planner accepts: cell indices are stored as `u32`.
+pub const MAX_CELLS: usize = u32::MAX as usize;
+
+/// Marks a missing neighbour (outside the grid) in [`CostGraph::edges`].
+pub(crate) const NO_CELL: u32 = u32::MAX;
+
+/// Scale on the octile heuristic. Slightly below 1 so that rounding in the edge costs can
+/// never make the heuristic inconsistent; the search result stays exact.
+const HEURISTIC_SCALE: f64 = 1.0 - 1e-9;
+
+/// An 8-connected grid graph with costs derived from per-cell values in [0, 1].
+///
+/// The cost of an edge uses the **max** of its two cells' costs, so the graph is undirected
+/// (the same cost both ways) and stepping into or out of a hazard costs the same: a path
+/// pays for every cell it touches at the worse of the two ends of each step.
+#[derive(Debug, Clone)]
+pub struct CostGraph {
+    geometry: GridGeometry,
+    /// Effective cost per cell; `f32::INFINITY` marks an impassable cell.
+    cells: Vec<f32>,
+    weight: f64,
+    lethal: f32,
+    unknown: Option<f32>,
+    corner_rule: CornerRule,
+    step: [f64; 8],
+}
+
+impl CostGraph {
+    /// Builds the graph from `costs` (row-major, `index = y * width + x`), each in [0, 1] or
+    /// NaN for unknown.
+    pub fn new(
+        geometry: GridGeometry,
+        costs: &[f32],
+        config: &PlannerConfig,
+    ) -> Result<Self, PlanError> {
+        config.validate()?;
+        let len = geometry.width.checked_mul(geometry.height);
+        let Some(len) = len.filter(|&n| n > 0 && n < MAX_CELLS) else {
+            return Err(PlanError::GridSize {
+                width: geometry.width,
+                height: geometry.height,
+                max: MAX_CELLS - 1,
+            });
+        };
+        if !(geometry.resolution.is_finite() && geometry.resolution > 0.0) {
+            return Err(PlanError::InvalidConfig {
+                field: "resolution",
+                reason: format!("must be finite and > 0, got {}", geometry.resolution),
+            });
+        }
+        if costs.len() != len {
+            return Err(PlanError::CostsLength {
+                expected: len,
+                got: costs.len(),
+                width: geometry.width,
+                height: geometry.height,
+            });
+        }
+        let r = geometry.resolution;
+        let mut graph = Self {
+            geometry,
+            cells: Vec::with_capacity(len),
+            weight: config.cost_weight,
+            lethal: config.lethal_cost,
+            unknown: config.unknown_cost,
+            corner_rule: config.corner_rule,
+            step: [r, r, r, r, r * SQRT_2, r * SQRT_2, r * SQRT_2, r * SQRT_2],
+        };
+        for (index, &raw) in costs.iter().enumerate() {
+            let effective = graph.effective_cost(index, raw)?;
+            graph.cells.push(effective);
+        }
+        Ok(graph)
+    }
+
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    /// The cost weight `w` of this graph.
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+
+    /// Cost a raw cell value stands for: `INFINITY` when impassable. Rejects values outside
+    /// [0, 1] other than NaN.
+    pub fn effective_cost(&self, index: usize, raw: f32) -> Result<f32, PlanError> {
+        let value = if raw.is_nan() {
+            match self.unknown {
+                Some(c) => c,
+                None => return Ok(f32::INFINITY),
+            }
+        } else if (0.0..=1.0).contains(&raw) {
+            raw
+        } else {
+            return Err(PlanError::InvalidCost { index, value: raw });
+        };
+        Ok(if value >= self.lethal { f32::INFINITY } else { value })
+    }
+
+    /// The cell's effective cost, or `None` when it is impassable.
+    pub fn cell_cost(&self, index: usize) -> Option<f32> {
+        self.cells.get(index).copied().filter(|c| c.is_finite())
+    }
+
+    pub fn is_passable(&self, index: usize) -> bool {
+        self.cell_cost(index).is_some()
+    }
+
+    /// Sets the effective cost of a cell; returns whether it changed.
+    pub(crate) fn set_effective(&mut self, index: usize, effective: f32) -> bool {
+        let old = std::mem::replace(&mut self.cells[index], effective);
+        old != effective
+    }
+
+    pub(crate) fn effective(&self, index: usize) -> f32 {
+        self.cells[index]
+    }
+
+    /// `(x, y)` of a cell index.
+    pub fn cell_of(&self, index: usize) -> (usize, usize) {
+        (index % self.geometry.width, index / self.geometry.width)
+    }
+
+    /// The eight neighbours of cell `u` in [`NEIGHBOUR_OFFSETS`] order, each with its edge
+    /// cost; `(NO_CELL, INFINITY)` outside the grid, `INFINITY` for a refused step.
+    pub(crate) fn edges(&self, u: usize) -> [(u32, f64); 8] {
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        let (x, y) = (u % w, u / w);
+        let cu = self.cells[u];
+        let mut out = [(NO_CELL, f64::INFINITY); 8];
+        for (d, &(dx, dy)) in NEIGHBOUR_OFFSETS.iter().enumerate() {
+            let (Some(nx), Some(ny)) = (x.checked_add_signed(dx), y.checked_add_signed(dy))
+            else {
+                continue;
+            };
+            if nx >= w || ny >= h {
+                continue;
+            }
+            let v = ny * w + nx;
+            out[d].0 = v as u32;
+            let cv = self.cells[v];
+            if !(cu.is_finite() && cv.is_finite()) {
+                continue;
+            }
+            if d >= 4 {
+                let side_a = self.cells[y * w + nx].is_infinite();
+                let side_b = self.cells[ny * w + x].is_infinite();
+                let refused = match self.corner_rule {
+                    CornerRule::NoSqueeze => side_a && side_b,
+                    CornerRule::NoCornerCut => side_a || side_b,
+                };
+                if refused {
+                    continue;
+                }
+            }
+            out[d].1 = self.step[d] * (1.0 + self.weight * f64::from(cu.max(cv)));
+        }
+        out
+    }
+
+    /// Passable neighbours of `u` with finite edge costs.
+    pub fn successors(&self, u: usize) -> impl Iterator<Item = (usize, f64)> + use<> {
+        self.edges(u).into_iter().filter(|e| e.1.is_finite()).map(|(v, c)| (v as usize, c))
+    }
+
+    /// Cost of the edge from `a` to `b`: `None` when the cells are not neighbours,
+    /// `Some(INFINITY)` when the step is refused.
+    pub fn edge_cost(&self, a: usize, b: usize) -> Option<f64> {
+        if a >= self.len() || b >= self.len() {
+            return None;
+        }
+        self.edges(a).into_iter().find(|e| e.0 as usize == b).map(|e| e.1)
+    }
+
+    /// Octile distance in metres between two cells, a lower bound on any path cost between
+    /// them (every edge factor `1 + w x cost` is at least 1).
+    pub fn heuristic(&self, a: usize, b: usize) -> f64 {
+        let w = self.geometry.width;
+        let dx = (a % w).abs_diff(b % w) as f64;
+        let dy = (a / w).abs_diff(b / w) as f64;
+        let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+        ((hi - lo) + lo * SQRT_2) * self.geometry.resolution * HEURISTIC_SCALE
+    }
+
+    /// Checks a cell index against the grid.
+    pub fn check_index(&self, index: usize) -> Result<(), PlanError> {
+        if index < self.len() {
+            Ok(())
+        } else {
+            Err(PlanError::IndexOutOfGrid { index, len: self.len() })
+        }
+    }
+
+    /// Index of cell `(x, y)`, or an error naming `what` when it is outside the grid.
+    pub fn index_of(&self, what: &'static str, (x, y): (usize, usize)) -> Result<usize, PlanError> {
+        let g = &self.geometry;
+        if x < g.width && y < g.height {
+            Ok(g.index(x, y))
+        } else {
+            Err(PlanError::CellOutOfGrid { what, x, y, width: g.width, height: g.height })
+        }
+    }
+
+    /// The configured lethal threshold.
+    pub fn lethal_cost(&self) -> f32 {
+        self.lethal
+    }
+}

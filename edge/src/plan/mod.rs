@@ -1,0 +1,18 @@
+//! Path planning on the fused cost grid: an incremental D* Lite (Koenig & Likhachev 2002)
+//! over an 8-connected graph whose edge costs grow with the cells' hazard cost, so a
+//! robot can replan cheaply as the map changes around it and as it moves.
+
+mod config;
+mod dstar_lite;
+mod error;
+mod graph;
+mod path;
+mod queue;
+mod snap;
+
+pub use config::{CornerRule, PlannerConfig};
+pub use dstar_lite::{DStarLite, PlanOutcome};
+pub use error::PlanError;
+pub use graph::{CostGraph, NEIGHBOUR_OFFSETS};
+pub use path::{path_cost, path_to_world};
+pub use snap::nearest_free_cell;
