@@ -70,6 +70,18 @@ impl WireError {
         }
     }
 
+    /// Wraps a hazard report's error found at `prefix` (`""` for a top-level report); the
+    /// resulting error's field is the full path, e.g. `report.hazards[0].anxiety`.
+    pub fn from_report(prefix: &str, source: ReportError) -> Self {
+        let field = match (&source, prefix) {
+            (ReportError::Field { field, .. }, "") => field.clone(),
+            (ReportError::Field { field, .. }, prefix) => format!("{prefix}.{field}"),
+            (_, "") => "report".to_string(),
+            (_, prefix) => prefix.to_string(),
+        };
+        WireError::Report { field, source }
+    }
+
     pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
         WireError::Invalid { field: field.into(), reason: reason.into() }
     }

@@ -9,11 +9,14 @@ pub mod costmap;
 pub mod error;
 pub mod frame;
 pub mod geometry;
+pub mod goal;
+pub mod hazards;
 pub mod jpeg;
 pub mod keyframe;
 pub mod keys;
 pub mod limits;
 pub mod report;
+pub mod status;
 
 pub use cmd::VelocityCommand;
 pub use codec::{AnyBinary, BinaryMessage, FORMAT_VERSION, JsonMessage, MessageKind};
@@ -24,7 +27,10 @@ pub use frame::{
     LabelImage, RgbdFrame,
 };
 pub use geometry::{CameraIntrinsics, Pose2, Pose3};
+pub use goal::Goal;
+pub use hazards::ActiveHazards;
 pub use keyframe::KeyframeRequest;
 pub use keys::{KeyError, KeySpace, ParsedKey, RobotId, RobotTopic};
 pub use limits::Limits;
 pub use report::{Hazard, HazardReport, ReportError};
+pub use status::{CloudLink, EdgeStatus};
