@@ -55,7 +55,10 @@ impl PlannerConfig {
     pub fn validate(&self) -> Result<(), PlanError> {
         let bad = |field, reason: String| Err(PlanError::InvalidConfig { field, reason });
         if !(self.cost_weight.is_finite() && self.cost_weight >= 0.0) {
-            return bad("cost_weight", format!("must be finite and >= 0, got {}", self.cost_weight));
+            return bad(
+                "cost_weight",
+                format!("must be finite and >= 0, got {}", self.cost_weight),
+            );
         }
         if !(self.lethal_cost > 0.0 && self.lethal_cost <= 1.0) {
             return bad("lethal_cost", format!("must lie in (0, 1], got {}", self.lethal_cost));

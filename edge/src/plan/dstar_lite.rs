@@ -202,6 +202,7 @@ impl DStarLite {
         if start != goal && !(self.graph.is_passable(start) && self.graph.is_passable(goal)) {
             return self.finish(PlanOutcome::NoPath { expanded: 0 });
         }
+        self.sync_key_modifier();
         let budget = self.max_expansions.unwrap_or(usize::MAX);
         let mut expanded = 0usize;
         loop {
@@ -267,7 +268,9 @@ impl DStarLite {
         let mut current = self.start;
         while current != self.goal {
             if cells.len() > self.graph.len() {
-                tracing::error!("path extraction exceeded the grid size; search state is inconsistent");
+                tracing::error!(
+                    "path extraction exceeded the grid size; search state is inconsistent"
+                );
                 return None;
             }
             let mut best = (INF, NO_CELL);
@@ -340,6 +343,17 @@ impl DStarLite {
         best
     }
 
+    /// `k_m += h(s_last, s_start)`, `s_last = s_start`: keeps every queued key a lower bound
+    /// of its key for the current start (heuristics are measured from the start). The paper
+    /// does this when edge costs change; doing it also before a search that follows a start
+    /// move without cost changes keeps that search's termination test sound.
+    fn sync_key_modifier(&mut self) {
+        if self.last_start != self.start {
+            self.km += self.graph.heuristic(self.last_start, self.start);
+            self.last_start = self.start;
+        }
+    }
+
     fn next_epoch(&mut self) -> u32 {
         self.epoch = self.epoch.wrapping_add(1);
         if self.epoch == 0 {
@@ -368,12 +382,12 @@ impl DStarLite {
                 }
             }
         }
-        let old_edges: Vec<[(u32, f64); 8]> = affected.iter().map(|&u| self.graph.edges(u)).collect();
+        let old_edges: Vec<[(u32, f64); 8]> =
+            affected.iter().map(|&u| self.graph.edges(u)).collect();
         for &(index, value) in changes {
             self.graph.set_effective(index, value);
         }
-        self.km += self.graph.heuristic(self.last_start, self.start);
-        self.last_start = self.start;
+        self.sync_key_modifier();
         for (&u, old) in affected.iter().zip(&old_edges) {
             let new = self.graph.edges(u);
             let mut touched = false;

@@ -7,7 +7,9 @@ use thiserror::Error;
 pub enum PlanError {
     #[error("cost grid has {got} cells, the geometry needs {expected} ({width}x{height})")]
     CostsLength { expected: usize, got: usize, width: usize, height: usize },
-    #[error("grid of {width}x{height} cells is empty or too large for the planner (max {max} cells)")]
+    #[error(
+        "grid of {width}x{height} cells is empty or too large for the planner (max {max} cells)"
+    )]
     GridSize { width: usize, height: usize, max: usize },
     #[error("cell {index} has cost {value}; costs must lie in [0, 1] (NaN marks an unknown cell)")]
     InvalidCost { index: usize, value: f32 },

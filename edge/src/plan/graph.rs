@@ -152,8 +152,7 @@ impl CostGraph {
         let cu = self.cells[u];
         let mut out = [(NO_CELL, f64::INFINITY); 8];
         for (d, &(dx, dy)) in NEIGHBOUR_OFFSETS.iter().enumerate() {
-            let (Some(nx), Some(ny)) = (x.checked_add_signed(dx), y.checked_add_signed(dy))
-            else {
+            let (Some(nx), Some(ny)) = (x.checked_add_signed(dx), y.checked_add_signed(dy)) else {
                 continue;
             };
             if nx >= w || ny >= h {

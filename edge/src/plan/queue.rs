@@ -62,7 +62,12 @@ pub(crate) struct KeyQueue {
 
 impl KeyQueue {
     pub fn new(vertices: usize) -> Self {
-        Self { heap: BinaryHeap::new(), stamp: vec![0; vertices], queued: vec![false; vertices], live: 0 }
+        Self {
+            heap: BinaryHeap::new(),
+            stamp: vec![0; vertices],
+            queued: vec![false; vertices],
+            live: 0,
+        }
     }
 
     pub fn clear(&mut self) {
@@ -70,10 +75,6 @@ impl KeyQueue {
         self.stamp.fill(0);
         self.queued.fill(false);
         self.live = 0;
-    }
-
-    pub fn contains(&self, vertex: usize) -> bool {
-        self.queued[vertex]
     }
 
     pub fn len(&self) -> usize {
