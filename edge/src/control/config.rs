@@ -146,10 +146,18 @@ impl MppiConfig {
             Err(ControlError::InvalidConfig { field, value, reason })
         };
         let positive = |field: &'static str, value: f64| {
-            if value.is_finite() && value > 0.0 { Ok(()) } else { bad(field, value, "must be finite and > 0") }
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                bad(field, value, "must be finite and > 0")
+            }
         };
         let non_negative = |field: &'static str, value: f64| {
-            if value.is_finite() && value >= 0.0 { Ok(()) } else { bad(field, value, "must be finite and >= 0") }
+            if value.is_finite() && value >= 0.0 {
+                Ok(())
+            } else {
+                bad(field, value, "must be finite and >= 0")
+            }
         };
         if self.samples == 0 {
             return bad("samples", 0.0, "must be >= 1");
@@ -202,7 +210,10 @@ impl MppiConfig {
         non_negative("critics.goal_weight", c.goal_weight)?;
         non_negative("critics.goal_activation_distance", c.goal_activation_distance)?;
         non_negative("critics.goal_heading_weight", c.goal_heading_weight)?;
-        non_negative("critics.goal_heading_activation_distance", c.goal_heading_activation_distance)?;
+        non_negative(
+            "critics.goal_heading_activation_distance",
+            c.goal_heading_activation_distance,
+        )?;
         non_negative("critics.hazard_weight", c.hazard_weight)?;
         positive("critics.hazard_power", c.hazard_power)?;
         non_negative("critics.collision_cost", c.collision_cost)?;

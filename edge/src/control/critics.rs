@@ -52,7 +52,8 @@ pub(crate) fn evaluate_sequence(
     let (mut x, mut y, mut yaw) = (0.0f32, 0.0f32, plan.yaw0);
     let (mut sn, mut cs) = plan.yaw0.sin_cos();
     let mut k = CriticCosts::default();
-    let (mut align, mut hazard, mut clear, mut goal, mut head) = (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
+    let (mut align, mut hazard, mut clear, mut goal, mut head) =
+        (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
     let (mut smooth, mut fwd, mut gamma) = (0.0f32, 0.0f32, 0.0f32);
     let mut max_hazard = 0.0f32;
     trajectory.clear();

@@ -134,7 +134,8 @@ impl CriticFields {
         let y0 = (cy - half).floor();
         let width = ((cx + half).ceil() - x0) as usize + 1;
         let height = ((cy + half).ceil() - y0) as usize + 1;
-        if width.saturating_mul(height) > MAX_WINDOW_CELLS || !(x0.abs() < 1e15 && y0.abs() < 1e15) {
+        if width.saturating_mul(height) > MAX_WINDOW_CELLS || !(x0.abs() < 1e15 && y0.abs() < 1e15)
+        {
             return Err(ControlError::CostGridGeometry(
                 "controller window (horizon reach / resolution) exceeds 16M cells",
             ));
@@ -171,7 +172,14 @@ impl CriticFields {
         // Distance to lethal cells.
         self.d2.clear();
         self.d2.resize(n, 0.0);
-        bounded_squared_distance(&self.seeds_lethal, width, height, range, &mut self.scratch, &mut self.d2);
+        bounded_squared_distance(
+            &self.seeds_lethal,
+            width,
+            height,
+            range,
+            &mut self.scratch,
+            &mut self.d2,
+        );
         let inflated = self.inflated_radius as f32;
         let res32 = res as f32;
         let cap_l = (range as f32) * res32;
@@ -213,7 +221,14 @@ impl CriticFields {
                     }
                 };
                 seed_fn(bounds, &mut mark);
-                bounded_squared_distance(&self.seeds_path, width, height, range, &mut self.scratch, &mut self.d2);
+                bounded_squared_distance(
+                    &self.seeds_path,
+                    width,
+                    height,
+                    range,
+                    &mut self.scratch,
+                    &mut self.d2,
+                );
                 self.path_distance.extend(self.d2.iter().map(|&d2| (d2.sqrt() * res32).min(cap_p)));
             }
             None => self.path_distance.resize(n, cap_p),
@@ -247,34 +262,17 @@ impl CriticFields {
         (inv as f32, u as f32, v as f32)
     }
 
-    /// Bilinear weighted stage cost and collision flag (of the cell holding the point) at
-    /// window coordinates `(u, v)`. Points off the window count as collisions.
-    #[inline(always)]
-    pub fn sample_stage(&self, u: f32, v: f32) -> (f32, bool) {
-        if !(u >= 0.0 && v >= 0.0) {
-            return (0.0, true);
-        }
-        let (iu, iv) = (u as usize, v as usize);
-        if iu + 1 >= self.width || iv + 1 >= self.height {
-            return (0.0, true);
-        }
-        let (fx, fy) = (u - iu as f32, v - iv as f32);
-        let w = self.width;
-        let i = iv * w + iu;
-        let s = &self.stage;
-        let (a, b, c, d) = (s[i], s[i + 1], s[i + w], s[i + w + 1]);
-        let top = a + fx * (b - a);
-        let bottom = c + fx * (d - c);
-        let near = i + usize::from(fx >= 0.5) + if fy >= 0.5 { w } else { 0 };
-        (top + fy * (bottom - top), self.collide[near] != 0)
-    }
-
     /// All components at window coordinates `(u, v)` (bilinear, collision by nearest cell).
     pub fn sample(&self, u: f32, v: f32) -> FieldSample {
         // Off the window (never reached by a rollout, the window covers the reach): a
         // collision without stage cost, as in `sample_stage`.
-        let off =
-            FieldSample { hazard: 0.0, hazard_powered: 0.0, path_distance: 0.0, clearance: 0.0, collides: true };
+        let off = FieldSample {
+            hazard: 0.0,
+            hazard_powered: 0.0,
+            path_distance: 0.0,
+            clearance: 0.0,
+            collides: true,
+        };
         if !(u >= 0.0 && v >= 0.0) {
             return off;
         }

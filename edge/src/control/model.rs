@@ -186,7 +186,14 @@ mod tests {
         let v = VelocityLimits::default();
         let a = AccelLimits::default();
         let prev = Command { v: 0.5, vy: 0.0, w: -1.9 };
-        let out = limit_command(Command { v: -5.0, vy: 3.0, w: 9.0 }, prev, MotionModel::Unicycle, &v, &a, 0.05);
+        let out = limit_command(
+            Command { v: -5.0, vy: 3.0, w: 9.0 },
+            prev,
+            MotionModel::Unicycle,
+            &v,
+            &a,
+            0.05,
+        );
         assert!((out.v - (0.5 - 0.15)).abs() < 1e-12);
         assert_eq!(out.vy, 0.0);
         assert!((out.w - (-1.9 + 0.175)).abs() < 1e-12);

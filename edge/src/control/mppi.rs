@@ -90,7 +90,10 @@ impl Mppi {
                 .num_threads(config.threads)
                 .thread_name(|i| format!("mppi-{i}"))
                 .build()
-                .map_err(|e| ControlError::ThreadPool { threads: config.threads, message: e.to_string() })?;
+                .map_err(|e| ControlError::ThreadPool {
+                    threads: config.threads,
+                    message: e.to_string(),
+                })?;
             Some(pool)
         } else {
             None
@@ -158,10 +161,13 @@ impl Mppi {
         // Which critics are on.
         let robot = (state.x, state.y);
         let to_goal = (goal.0 - state.x).hypot(goal.1 - state.y);
-        let lookahead = cr.path_lookahead.unwrap_or(cfg.velocity.vx_max * cfg.dt * cfg.steps as f64);
+        let lookahead =
+            cr.path_lookahead.unwrap_or(cfg.velocity.vx_max * cfg.dt * cfg.steps as f64);
         let projection = project(path, robot, lookahead);
         let active = ActiveCritics {
-            path_align: projection.is_some() && to_goal > cr.path_align_off_distance && cr.path_align_weight > 0.0,
+            path_align: projection.is_some()
+                && to_goal > cr.path_align_off_distance
+                && cr.path_align_weight > 0.0,
             path_follow: projection.is_some() && to_goal > cr.goal_activation_distance,
             goal: projection.is_none() || to_goal <= cr.goal_activation_distance,
             heading: goal.2.is_some() && to_goal <= cr.goal_heading_activation_distance,
@@ -198,8 +204,13 @@ impl Mppi {
 
         // The rollout plan.
         let bounds = ChannelBounds::new(cfg.model, &cfg.velocity, &cfg.accel, cfg.dt);
-        let sd = [cfg.noise_std.v as f32, if self.channels == 3 { cfg.noise_std.vy as f32 } else { 0.0 }, cfg.noise_std.w as f32];
-        let gamma_scale = sd.map(|s| if s > 0.0 { (cfg.gamma / f64::from(s * s)) as f32 } else { 0.0 });
+        let sd = [
+            cfg.noise_std.v as f32,
+            if self.channels == 3 { cfg.noise_std.vy as f32 } else { 0.0 },
+            cfg.noise_std.w as f32,
+        ];
+        let gamma_scale =
+            sd.map(|s| if s > 0.0 { (cfg.gamma / f64::from(s * s)) as f32 } else { 0.0 });
         let (inv_res, off_u, off_v) = self.fields.offsets(robot);
         let follow = projection.map_or((0.0, 0.0), |p| p.lookahead_point);
         let plan = RolloutPlan {
@@ -219,7 +230,11 @@ impl Mppi {
             goal: ((goal.0 - state.x) as f32, (goal.1 - state.y) as f32),
             goal_weight: if active.goal { (cr.goal_weight * per_step) as f32 } else { 0.0 },
             goal_yaw: goal.2.map_or(0.0, |g| wrap(g) as f32),
-            heading_weight: if active.heading { (cr.goal_heading_weight * per_step) as f32 } else { 0.0 },
+            heading_weight: if active.heading {
+                (cr.goal_heading_weight * per_step) as f32
+            } else {
+                0.0
+            },
             follow: ((follow.0 - state.x) as f32, (follow.1 - state.y) as f32),
             follow_weight: if active.path_follow { cr.path_follow_weight as f32 } else { 0.0 },
             smooth_weight: (cr.smoothness_weight * per_step) as f32,
@@ -232,17 +247,20 @@ impl Mppi {
         let per_sample = cfg.steps * self.channels;
         let (seed, iteration) = (self.seed, self.iteration);
         let fields = &self.fields;
-        let work = |(chunk, ((controls, costs), hits)): (usize, ((&mut [f32], &mut [f32]), &mut [u32]))| {
+        let work = |(chunk, ((controls, costs), hits)): (
+            usize,
+            ((&mut [f32], &mut [f32]), &mut [u32]),
+        )| {
             let mut rng = chunk_rng(seed, iteration, chunk as u64);
             rollout_chunk(&plan, fields, &mut rng, controls, costs, hits);
         };
-        let controls = self.controls.chunks_mut(CHUNK_SAMPLES * per_sample);
-        let costs = self.costs.chunks_mut(CHUNK_SAMPLES);
-        let hits = self.collisions.chunks_mut(CHUNK_SAMPLES);
         if cfg.threads == 1 {
+            let controls = self.controls.chunks_mut(CHUNK_SAMPLES * per_sample);
+            let costs = self.costs.chunks_mut(CHUNK_SAMPLES);
+            let hits = self.collisions.chunks_mut(CHUNK_SAMPLES);
             controls.zip(costs).zip(hits).enumerate().for_each(work);
         } else {
-            let run = || {
+            let mut run = || {
                 self.controls
                     .par_chunks_mut(CHUNK_SAMPLES * per_sample)
                     .zip(self.costs.par_chunks_mut(CHUNK_SAMPLES))
@@ -295,11 +313,16 @@ impl Mppi {
             &cfg.accel,
             cfg.dt,
         );
-        let breakdown = evaluate_sequence(&plan, fields, weights, &self.optimal, &mut self.trajectory);
+        let breakdown =
+            evaluate_sequence(&plan, fields, weights, &self.optimal, &mut self.trajectory);
         let optimal_trajectory = self
             .trajectory
             .iter()
-            .map(|&(x, y, yaw)| Pose { x: state.x + f64::from(x), y: state.y + f64::from(y), yaw: f64::from(yaw) })
+            .map(|&(x, y, yaw)| Pose {
+                x: state.x + f64::from(x),
+                y: state.y + f64::from(y),
+                yaw: f64::from(yaw),
+            })
             .collect();
         let stats = CostStats {
             samples: cfg.samples,
@@ -322,7 +345,8 @@ impl Mppi {
 }
 
 fn validate_state(s: &RobotState) -> Result<(), ControlError> {
-    for (name, v) in [("x", s.x), ("y", s.y), ("yaw", s.yaw), ("v", s.v), ("vy", s.vy), ("w", s.w)] {
+    for (name, v) in [("x", s.x), ("y", s.y), ("yaw", s.yaw), ("v", s.v), ("vy", s.vy), ("w", s.w)]
+    {
         if !v.is_finite() {
             return Err(ControlError::NonFiniteState(name));
         }

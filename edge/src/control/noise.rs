@@ -9,7 +9,9 @@ pub const CHUNK_SAMPLES: usize = 32;
 
 /// The RNG of chunk `chunk` in call `iteration` of a controller seeded with `seed`.
 pub fn chunk_rng(seed: u64, iteration: u64, chunk: u64) -> SmallRng {
-    let key = splitmix64(splitmix64(seed ^ 0x4c61_4320_4d50_5049) ^ iteration.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    let key = splitmix64(
+        splitmix64(seed ^ 0x4c61_4320_4d50_5049) ^ iteration.wrapping_mul(0x9e37_79b9_7f4a_7c15),
+    );
     SmallRng::seed_from_u64(splitmix64(key ^ chunk.wrapping_mul(0xd1b5_4a32_d192_ed03)))
 }
 

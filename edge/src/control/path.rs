@@ -100,7 +100,11 @@ fn inside(p: (f64, f64), [x0, y0, x1, y1]: [f64; 4]) -> bool {
 }
 
 /// Liang-Barsky clipping of segment `a -> b` to the box.
-fn clip(a: (f64, f64), b: (f64, f64), [x0, y0, x1, y1]: [f64; 4]) -> Option<((f64, f64), (f64, f64))> {
+fn clip(
+    a: (f64, f64),
+    b: (f64, f64),
+    [x0, y0, x1, y1]: [f64; 4],
+) -> Option<((f64, f64), (f64, f64))> {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
     for (p, q) in [(-dx, a.0 - x0), (dx, x1 - a.0), (-dy, a.1 - y0), (dy, y1 - a.1)] {

@@ -44,12 +44,6 @@ pub(crate) struct RolloutPlan<'a> {
     pub collision_cost: f32,
 }
 
-impl RolloutPlan<'_> {
-    pub fn channels(&self) -> usize {
-        if self.holonomic { 3 } else { 2 }
-    }
-}
-
 #[inline(always)]
 pub(crate) fn bound(want: f32, prev: f32, lo: f32, hi: f32, step: f32) -> f32 {
     want.max(lo).min(hi).max(prev - step).min(prev + step)
@@ -66,6 +60,34 @@ pub(crate) fn wrap_angle(a: f32) -> f32 {
     a - TAU * (a * (1.0 / TAU)).round()
 }
 
+/// Samples advanced together, structure-of-arrays, so the per-step arithmetic runs as
+/// SIMD across samples (the gathers from the fields stay scalar).
+pub(crate) const LANES: usize = 8;
+
+#[inline(always)]
+fn fmin(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+#[inline(always)]
+fn fmax(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
+/// Branch-free `bound` for the lanes (no NaN handling: inputs are finite).
+#[inline(always)]
+fn bound_lane(want: f32, prev: f32, lo: f32, hi: f32, step: f32) -> f32 {
+    fmin(fmax(fmin(fmax(want, lo), hi), prev - step), prev + step)
+}
+
+/// `wrap_angle` without a rounding call, valid for |a| < 64 * 2 pi.
+#[inline(always)]
+fn wrap_lane(a: f32) -> f32 {
+    use std::f32::consts::TAU;
+    let k = (a * (1.0 / TAU) + 64.5) as i32 - 64;
+    a - TAU * k as f32
+}
+
 /// Samples, bounds and scores every sample of one chunk. `controls` holds `costs.len()`
 /// sequences of `steps x channels` values; `collisions` gets the colliding-point count.
 pub(crate) fn rollout_chunk(
@@ -76,14 +98,23 @@ pub(crate) fn rollout_chunk(
     costs: &mut [f32],
     collisions: &mut [u32],
 ) {
-    if plan.holonomic {
-        rollout_chunk_impl::<true>(plan, fields, rng, controls, costs, collisions)
-    } else {
-        rollout_chunk_impl::<false>(plan, fields, rng, controls, costs, collisions)
+    let per_sample = plan.steps * if plan.holonomic { 3 } else { 2 };
+    for ((ctrl, cost), hits) in controls
+        .chunks_mut(LANES * per_sample)
+        .zip(costs.chunks_mut(LANES))
+        .zip(collisions.chunks_mut(LANES))
+    {
+        if plan.holonomic {
+            rollout_block::<true>(plan, fields, rng, ctrl, cost, hits)
+        } else {
+            rollout_block::<false>(plan, fields, rng, ctrl, cost, hits)
+        }
     }
 }
 
-fn rollout_chunk_impl<const HOLO: bool>(
+/// Up to `LANES` samples at once (`costs.len()` of them; missing lanes are computed and
+/// dropped so the noise stream does not depend on the block's fill).
+fn rollout_block<const HOLO: bool>(
     plan: &RolloutPlan<'_>,
     fields: &CriticFields,
     rng: &mut SmallRng,
@@ -91,81 +122,134 @@ fn rollout_chunk_impl<const HOLO: bool>(
     costs: &mut [f32],
     collisions: &mut [u32],
 ) {
+    const L: usize = LANES;
     let c = if HOLO { 3 } else { 2 };
     let per_sample = plan.steps * c;
+    let n = costs.len();
     let b = &plan.bounds;
     let (sd, gs, inv) = (plan.noise_std, plan.gamma_scale, plan.inv_step);
-    let (yaw_s0, yaw_c0) = plan.yaw0.sin_cos();
-    for ((seq, cost), coll) in controls.chunks_exact_mut(per_sample).zip(costs.iter_mut()).zip(collisions.iter_mut()) {
-        let mut prev = plan.previous;
-        let (mut x, mut y, mut yaw) = (0.0f32, 0.0f32, plan.yaw0);
-        let (mut cs, mut sn) = (yaw_c0, yaw_s0);
-        let mut stage = 0.0f32;
-        let mut hits = 0u32;
-        let (mut goal, mut head, mut smooth, mut fwd, mut gamma) = (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
-        for (t, out) in seq.chunks_exact_mut(c).enumerate() {
-            let u = plan.nominal[t];
-            let n0: f32 = rng.sample(StandardNormal);
-            let v = bound(u[0] + n0 * sd[0], prev[0], b.lo[0], b.hi[0], b.step[0]);
-            let vy = if HOLO {
-                let n1: f32 = rng.sample(StandardNormal);
-                bound(u[1] + n1 * sd[1], prev[1], b.lo[1], b.hi[1], b.step[1])
-            } else {
-                0.0
-            };
-            let n2: f32 = rng.sample(StandardNormal);
-            let w = bound(u[2] + n2 * sd[2], prev[2], b.lo[2], b.hi[2], b.step[2]);
-            out[0] = v;
-            if HOLO {
-                out[1] = vy;
-                out[2] = w;
-            } else {
-                out[1] = w;
-            }
-            gamma += gs[0] * u[0] * (v - u[0]) + gs[2] * u[2] * (w - u[2]);
-            let (dv, dw) = ((v - prev[0]) * inv[0], (w - prev[2]) * inv[2]);
-            smooth += dv * dv + dw * dw;
-            if HOLO {
-                gamma += gs[1] * u[1] * (vy - u[1]);
-                let dvy = (vy - prev[1]) * inv[1];
-                smooth += dvy * dvy;
-            }
-            fwd += (-v).max(0.0);
-            prev = [v, vy, w];
+    let dt = plan.dt;
+    let (s0, c0) = plan.yaw0.sin_cos();
+    let (width, stage_f, collide) = (fields.width, &fields.stage[..], &fields.collide[..]);
+    let (u_max, v_max) = ((fields.width - 1) as f32, (fields.height - 1) as f32);
 
-            if HOLO {
-                x += (v * cs - vy * sn) * plan.dt;
-                y += (v * sn + vy * cs) * plan.dt;
-            } else {
-                x += v * cs * plan.dt;
-                y += v * sn * plan.dt;
-            }
-            yaw += w * plan.dt;
-            if plan.exact_trig {
-                (sn, cs) = yaw.sin_cos();
-            } else {
-                (cs, sn) = rotate_small(cs, sn, w * plan.dt);
-            }
+    let mut pv = [plan.previous[0]; L];
+    let mut pvy = [plan.previous[1]; L];
+    let mut pw = [plan.previous[2]; L];
+    let (mut x, mut y, mut yaw) = ([0.0f32; L], [0.0f32; L], [plan.yaw0; L]);
+    let (mut cs, mut sn) = ([c0; L], [s0; L]);
+    let mut stage = [0.0f32; L];
+    let mut hits = [0u32; L];
+    let (mut goal, mut head, mut smooth, mut fwd, mut gamma) =
+        ([0.0f32; L], [0.0f32; L], [0.0f32; L], [0.0f32; L], [0.0f32; L]);
+    let (mut nv, mut nvy, mut nw) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
+    let (mut idx, mut fx, mut fy, mut inside) = ([0usize; L], [0.0f32; L], [0.0f32; L], [false; L]);
 
-            let (s, hit) = fields.sample_stage(x * plan.inv_res + plan.off_u, y * plan.inv_res + plan.off_v);
-            stage += s;
-            hits += u32::from(hit);
-            if plan.goal_weight > 0.0 {
-                goal += dist(x - plan.goal.0, y - plan.goal.1);
+    for t in 0..plan.steps {
+        for l in 0..L {
+            nv[l] = rng.sample(StandardNormal);
+            if HOLO {
+                nvy[l] = rng.sample(StandardNormal);
             }
-            if plan.heading_weight > 0.0 {
-                head += wrap_angle(yaw - plan.goal_yaw).abs();
+            nw[l] = rng.sample(StandardNormal);
+        }
+        let u = plan.nominal[t];
+        let mut v = [0.0f32; L];
+        let mut vy = [0.0f32; L];
+        let mut w = [0.0f32; L];
+        for l in 0..L {
+            v[l] = bound_lane(u[0] + nv[l] * sd[0], pv[l], b.lo[0], b.hi[0], b.step[0]);
+            w[l] = bound_lane(u[2] + nw[l] * sd[2], pw[l], b.lo[2], b.hi[2], b.step[2]);
+            gamma[l] += gs[0] * u[0] * (v[l] - u[0]) + gs[2] * u[2] * (w[l] - u[2]);
+            let (dv, dw) = ((v[l] - pv[l]) * inv[0], (w[l] - pw[l]) * inv[2]);
+            smooth[l] += dv * dv + dw * dw;
+            fwd[l] += fmax(-v[l], 0.0);
+            if HOLO {
+                vy[l] = bound_lane(u[1] + nvy[l] * sd[1], pvy[l], b.lo[1], b.hi[1], b.step[1]);
+                gamma[l] += gs[1] * u[1] * (vy[l] - u[1]);
+                let dvy = (vy[l] - pvy[l]) * inv[1];
+                smooth[l] += dvy * dvy;
+                pvy[l] = vy[l];
+                x[l] += (v[l] * cs[l] - vy[l] * sn[l]) * dt;
+                y[l] += (v[l] * sn[l] + vy[l] * cs[l]) * dt;
+            } else {
+                x[l] += v[l] * cs[l] * dt;
+                y[l] += v[l] * sn[l] * dt;
+            }
+            pv[l] = v[l];
+            pw[l] = w[l];
+            yaw[l] += w[l] * dt;
+        }
+        if plan.exact_trig {
+            for l in 0..L {
+                (sn[l], cs[l]) = yaw[l].sin_cos();
+            }
+        } else {
+            for l in 0..L {
+                (cs[l], sn[l]) = rotate_small(cs[l], sn[l], w[l] * dt);
             }
         }
-        let follow = dist(x - plan.follow.0, y - plan.follow.1);
-        *cost = stage
-            + hits as f32 * plan.collision_cost
-            + plan.goal_weight * goal
-            + plan.heading_weight * head
+        for l in 0..n {
+            let o = l * per_sample + t * c;
+            controls[o] = v[l];
+            if HOLO {
+                controls[o + 1] = vy[l];
+                controls[o + 2] = w[l];
+            } else {
+                controls[o + 1] = w[l];
+            }
+        }
+
+        // Field coordinates (vector), then gathers (scalar), then interpolation (vector).
+        for l in 0..L {
+            let uu = x[l] * plan.inv_res + plan.off_u;
+            let vv = y[l] * plan.inv_res + plan.off_v;
+            let ok = uu >= 0.0 && vv >= 0.0 && uu < u_max && vv < v_max;
+            let uu = if ok { uu } else { 0.0 };
+            let vv = if ok { vv } else { 0.0 };
+            let (iu, iv) = (uu as i32, vv as i32);
+            fx[l] = uu - iu as f32;
+            fy[l] = vv - iv as f32;
+            idx[l] = iv as usize * width + iu as usize;
+            inside[l] = ok;
+        }
+        let (mut a, mut bb, mut cc, mut d) = ([0.0f32; L], [0.0f32; L], [0.0f32; L], [0.0f32; L]);
+        for l in 0..L {
+            let i = idx[l];
+            a[l] = stage_f[i];
+            bb[l] = stage_f[i + 1];
+            cc[l] = stage_f[i + width];
+            d[l] = stage_f[i + width + 1];
+            let near = i + usize::from(fx[l] >= 0.5) + if fy[l] >= 0.5 { width } else { 0 };
+            hits[l] += u32::from(collide[near] != 0 || !inside[l]);
+        }
+        for l in 0..L {
+            let top = a[l] + fx[l] * (bb[l] - a[l]);
+            let bottom = cc[l] + fx[l] * (d[l] - cc[l]);
+            let s = top + fy[l] * (bottom - top);
+            stage[l] += if inside[l] { s } else { 0.0 };
+        }
+        if plan.goal_weight > 0.0 {
+            for l in 0..L {
+                goal[l] += dist(x[l] - plan.goal.0, y[l] - plan.goal.1);
+            }
+        }
+        if plan.heading_weight > 0.0 {
+            for l in 0..L {
+                head[l] += wrap_lane(yaw[l] - plan.goal_yaw).abs();
+            }
+        }
+    }
+    for l in 0..n {
+        let follow = dist(x[l] - plan.follow.0, y[l] - plan.follow.1);
+        costs[l] = stage[l]
+            + hits[l] as f32 * plan.collision_cost
+            + plan.goal_weight * goal[l]
+            + plan.heading_weight * head[l]
             + plan.follow_weight * follow
-            + plan.smooth_weight * smooth
-            + plan.forward_weight * fwd
-            + gamma;
-        *coll = hits;
+            + plan.smooth_weight * smooth[l]
+            + plan.forward_weight * fwd[l]
+            + gamma[l];
+        collisions[l] = hits[l];
     }
 }
