@@ -3,4 +3,5 @@
 
 pub mod metrics;
 pub mod reason;
+pub mod store;
 pub mod vlm;
