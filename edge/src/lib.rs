@@ -2,3 +2,4 @@
 //! fused navigation cost map, plans on it and drives the robot.
 
 pub mod map;
+pub mod plan;

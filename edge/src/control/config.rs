@@ -30,6 +30,14 @@ pub struct CriticConfig {
     pub path_align_weight: f64,
     /// Path distances are capped here (m); beyond it only `path_follow` pulls.
     pub path_distance_cap: f64,
+    /// Path cells whose cost is above this (the path crosses a hazard) and path cells where
+    /// the footprint would touch a lethal cell are neither alignment nor follow targets, so
+    /// the hazard and collision critics choose the way around them.
+    pub path_hazard_threshold: f64,
+    /// Path alignment is switched off for the call when more than this fraction of the
+    /// path's cells in the window are blocked that way (Nav2's `max_path_occupancy_ratio`),
+    /// leaving path following, hazard and collision critics to find the way around.
+    pub path_blocked_ratio: f64,
     /// Path alignment is switched off once the robot is this close (m) to the goal.
     pub path_align_off_distance: f64,
     /// Distance (m) from the rollout's last point to the path point `path_lookahead`
@@ -67,6 +75,8 @@ impl Default for CriticConfig {
         Self {
             path_align_weight: 10.0,
             path_distance_cap: 0.6,
+            path_hazard_threshold: 0.3,
+            path_blocked_ratio: 0.07,
             path_align_off_distance: 0.5,
             path_follow_weight: 5.0,
             path_lookahead: None,
@@ -101,6 +111,11 @@ pub struct MppiConfig {
     /// Weight of the control-cost term `gamma / sigma^2 * u . (v - u)` (Nav2's gamma).
     pub gamma: f64,
     pub noise_std: NoiseStd,
+    /// Each Gaussian noise draw is held for this many consecutive steps (1 = independent
+    /// noise per step, Nav2's sampling). Holding makes the noise low-frequency: the heading
+    /// spread of a rollout grows from `std_w * dt * sqrt(T)` to `std_w * dt * sqrt(T * hold)`,
+    /// so turns around corners get explored, and it draws `hold` times fewer normals.
+    pub noise_hold_steps: usize,
     pub velocity: VelocityLimits,
     pub accel: AccelLimits,
     /// Radius (m) of the circular footprint.
@@ -125,6 +140,7 @@ impl Default for MppiConfig {
             temperature: 0.3,
             gamma: 0.015,
             noise_std: NoiseStd::default(),
+            noise_hold_steps: 4,
             velocity: VelocityLimits::default(),
             accel: AccelLimits::default(),
             footprint_radius: 0.3,
@@ -168,6 +184,9 @@ impl MppiConfig {
         if self.samples.saturating_mul(self.steps) > MAX_SAMPLE_STEPS {
             return bad("samples", self.samples as f64, "samples x steps exceeds 5e7");
         }
+        if self.noise_hold_steps == 0 || self.noise_hold_steps > self.steps {
+            return bad("noise_hold_steps", self.noise_hold_steps as f64, "must be in 1..=steps");
+        }
         if self.threads > 1024 {
             return bad("threads", self.threads as f64, "must be <= 1024");
         }
@@ -202,6 +221,8 @@ impl MppiConfig {
         if c.path_distance_cap > 20.0 {
             return bad("critics.path_distance_cap", c.path_distance_cap, "must be <= 20 m");
         }
+        non_negative("critics.path_hazard_threshold", c.path_hazard_threshold)?;
+        non_negative("critics.path_blocked_ratio", c.path_blocked_ratio)?;
         non_negative("critics.path_align_off_distance", c.path_align_off_distance)?;
         non_negative("critics.path_follow_weight", c.path_follow_weight)?;
         if let Some(l) = c.path_lookahead {

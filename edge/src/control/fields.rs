@@ -71,6 +71,8 @@ pub(crate) struct FieldParams {
     pub unknown_cost: f32,
     pub clearance_distance: f64,
     pub path_distance_cap: f64,
+    pub path_hazard_threshold: f32,
+    pub path_blocked_ratio: f64,
     /// Weights per step (already divided by the number of steps).
     pub hazard_weight: f32,
     pub hazard_power: f32,
@@ -100,6 +102,9 @@ pub(crate) struct CriticFields {
     pub clearance: Vec<f32>,
     /// Lethal if the cell centre is closer than this to a lethal cell centre (m).
     pub inflated_radius: f64,
+    /// Whether the path-alignment term is in `stage` (off without a path, or when too
+    /// much of the path in the window is blocked by hazards or the footprint).
+    pub path_align_active: bool,
     seeds_lethal: Vec<bool>,
     seeds_path: Vec<bool>,
     d2: Vec<f32>,
@@ -201,6 +206,7 @@ impl CriticFields {
 
         // Distance to the path.
         self.path_distance.clear();
+        let mut blocked = false;
         let cap_p = p.path_distance_cap as f32;
         match path_seeds {
             Some(seed_fn) => {
@@ -213,14 +219,34 @@ impl CriticFields {
                     g.origin_y + (sy0 + sh as i64) as f64 * res,
                 ];
                 let seeds = &mut self.seeds_path;
+                let collide = &self.collide;
+                let hazard = &self.hazard;
+                let hazard_limit = p.path_hazard_threshold;
+                let r = range as i64;
+                let (mut marked, mut rejected) = (0usize, 0usize);
                 let mut mark = |wx: f64, wy: f64| {
                     let (fx, fy) = g.world_to_cell_f(wx, wy);
                     let (i, j) = (fx.floor() as i64 - sx0, fy.floor() as i64 - sy0);
-                    if i >= 0 && j >= 0 && (i as usize) < sw && (j as usize) < sh {
-                        seeds[j as usize * sw + i as usize] = true;
+                    if i < 0 || j < 0 || i as usize >= sw || j as usize >= sh {
+                        return;
                     }
+                    // Path cells where the footprint would touch a lethal cell (a path
+                    // hugging an obstacle) or whose hazard cost is above the threshold (a
+                    // path through a hazard) are not targets.
+                    let (wi, wj) = (i - r, j - r);
+                    let in_window = wi >= 0 && wj >= 0 && (wi as usize) < width && (wj as usize) < height;
+                    if in_window {
+                        let k = wj as usize * width + wi as usize;
+                        marked += 1;
+                        if collide[k] != 0 || hazard[k] > hazard_limit {
+                            rejected += 1;
+                            return;
+                        }
+                    }
+                    seeds[j as usize * sw + i as usize] = true;
                 };
                 seed_fn(bounds, &mut mark);
+                blocked = marked > 0 && rejected as f64 > p.path_blocked_ratio * marked as f64;
                 bounded_squared_distance(
                     &self.seeds_path,
                     width,
@@ -242,7 +268,8 @@ impl CriticFields {
             self.hazard_powered.extend(self.hazard.iter().map(|h| h.powf(p.hazard_power)));
         }
         self.stage.clear();
-        let path_w = if path_seeds.is_some() { p.path_weight } else { 0.0 };
+        self.path_align_active = path_seeds.is_some() && !blocked;
+        let path_w = if self.path_align_active { p.path_weight } else { 0.0 };
         for k in 0..n {
             self.stage.push(
                 p.hazard_weight * self.hazard_powered[k]
@@ -260,6 +287,19 @@ impl CriticFields {
         let u = (robot.0 - self.origin.0) * inv - 0.5 - self.x0 as f64;
         let v = (robot.1 - self.origin.1) * inv - 0.5 - self.y0 as f64;
         (inv as f32, u as f32, v as f32)
+    }
+
+    /// Whether world `(wx, wy)` is a usable path target: a footprint there touches no
+    /// lethal cell and the hazard cost is at most `hazard_limit` (`true` off the window,
+    /// where nothing is known).
+    pub fn path_target_ok(&self, wx: f64, wy: f64, hazard_limit: f32) -> bool {
+        let u = (wx - self.origin.0) / self.resolution - self.x0 as f64;
+        let v = (wy - self.origin.1) / self.resolution - self.y0 as f64;
+        if !(u >= 0.0 && v >= 0.0 && u < self.width as f64 && v < self.height as f64) {
+            return true;
+        }
+        let k = v as usize * self.width + u as usize;
+        self.collide[k] == 0 && self.hazard[k] <= hazard_limit
     }
 
     /// All components at window coordinates `(u, v)` (bilinear, collision by nearest cell).

@@ -11,7 +11,7 @@ use super::error::ControlError;
 use super::fields::{CostGridRef, CriticFields, FieldParams};
 use super::model::{ChannelBounds, Command, Pose, RobotState, clamp_to_box, limit_command};
 use super::noise::{CHUNK_SAMPLES, chunk_rng};
-use super::path::{project, rasterize, validate_path};
+use super::path::{project, rasterize, validate_path, walk};
 use super::rollout::{RolloutPlan, rollout_chunk};
 
 /// Largest |w * dt| for which rollouts use the small-angle rotation instead of `sin_cos`.
@@ -187,6 +187,8 @@ impl Mppi {
             unknown_cost: cfg.unknown_cost as f32,
             clearance_distance: cr.clearance_distance,
             path_distance_cap: cr.path_distance_cap,
+            path_hazard_threshold: cr.path_hazard_threshold as f32,
+            path_blocked_ratio: cr.path_blocked_ratio,
             hazard_weight: weights.hazard,
             hazard_power: cr.hazard_power as f32,
             path_weight: weights.path,
@@ -201,6 +203,10 @@ impl Mppi {
         let seeder_ref: Option<&dyn Fn([f64; 4], &mut dyn FnMut(f64, f64))> =
             if active.path_align { Some(&seeder) } else { None };
         self.fields.build(cost, robot, &params, seeder_ref)?;
+        let weights = FieldWeights {
+            path: if self.fields.path_align_active { weights.path } else { 0.0 },
+            ..weights
+        };
 
         // The rollout plan.
         let bounds = ChannelBounds::new(cfg.model, &cfg.velocity, &cfg.accel, cfg.dt);
@@ -212,13 +218,30 @@ impl Mppi {
         let gamma_scale =
             sd.map(|s| if s > 0.0 { (cfg.gamma / f64::from(s * s)) as f32 } else { 0.0 });
         let (inv_res, off_u, off_v) = self.fields.offsets(robot);
-        let follow = projection.map_or((0.0, 0.0), |p| p.lookahead_point);
+        // The follow target moves further along the path while it is not a usable target
+        // (footprint touching a lethal cell, or hazard above the threshold), up to the
+        // horizon's reach.
+        let follow = match projection {
+            Some(p) => {
+                let step = cost.geometry().resolution;
+                let mut extra = 0.0;
+                let mut target = p.lookahead_point;
+                let limit = cr.path_hazard_threshold as f32;
+                while !self.fields.path_target_ok(target.0, target.1, limit) && extra < cfg.reach() {
+                    extra += step;
+                    target = walk(path, p.segment, p.point, lookahead + extra);
+                }
+                target
+            }
+            None => (0.0, 0.0),
+        };
         let plan = RolloutPlan {
             steps: cfg.steps,
             holonomic: self.channels == 3,
             dt: cfg.dt as f32,
             bounds,
             noise_std: sd,
+            noise_hold: cfg.noise_hold_steps.max(1),
             gamma_scale,
             nominal: &self.nominal,
             previous: [previous.v as f32, previous.vy as f32, previous.w as f32],

@@ -49,8 +49,9 @@ pub fn project(path: &[(f64, f64)], robot: (f64, f64), lookahead: f64) -> Option
     Some(best)
 }
 
-/// The point `length` metres of arc length after `from` (lying on segment `segment`).
-fn walk(path: &[(f64, f64)], segment: usize, from: (f64, f64), length: f64) -> (f64, f64) {
+/// The point `length` metres of arc length after `from` (lying on segment `segment`),
+/// clamped to the path's end.
+pub fn walk(path: &[(f64, f64)], segment: usize, from: (f64, f64), length: f64) -> (f64, f64) {
     let mut left = length;
     let mut at = from;
     for next in path.iter().skip(segment + 1) {

@@ -17,6 +17,8 @@ pub(crate) struct RolloutPlan<'a> {
     pub dt: f32,
     pub bounds: ChannelBounds,
     pub noise_std: [f32; 3],
+    /// Each noise draw is held for this many steps (>= 1).
+    pub noise_hold: usize,
     /// `gamma / sigma^2` per channel (0 for a noiseless channel).
     pub gamma_scale: [f32; 3],
     /// Nominal (warm-started) sequence, `steps` entries of (v, vy, w).
@@ -146,12 +148,14 @@ fn rollout_block<const HOLO: bool>(
     let (mut idx, mut fx, mut fy, mut inside) = ([0usize; L], [0.0f32; L], [0.0f32; L], [false; L]);
 
     for t in 0..plan.steps {
-        for l in 0..L {
-            nv[l] = rng.sample(StandardNormal);
-            if HOLO {
-                nvy[l] = rng.sample(StandardNormal);
+        if t % plan.noise_hold == 0 {
+            for l in 0..L {
+                nv[l] = rng.sample(StandardNormal);
+                if HOLO {
+                    nvy[l] = rng.sample(StandardNormal);
+                }
+                nw[l] = rng.sample(StandardNormal);
             }
-            nw[l] = rng.sample(StandardNormal);
         }
         let u = plan.nominal[t];
         let mut v = [0.0f32; L];

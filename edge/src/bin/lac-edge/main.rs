@@ -1,5 +1,34 @@
 //! `lac-edge`: the onboard process and its one-shot tools.
 
-fn main() -> anyhow::Result<()> {
-    Ok(())
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod plan_cmd;
+
+#[derive(Debug, Parser)]
+#[command(name = "lac-edge", version, about = "LaC onboard runtime and tools")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Plan once with D* Lite on a saved cost grid (.npy) and print the path.
+    Plan(plan_cmd::PlanArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Plan(args) => plan_cmd::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::from(2)
+        }
+    }
 }

@@ -1,0 +1,634 @@
+//! D* Lite against an independent Dijkstra written here from the graph's definition, on
+//! random grids under random cost changes and start moves, plus fixed cases with costs
+//! worked out by hand.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use lac_edge::map::{CellRect, GridGeometry};
+use lac_edge::plan::{
+    CornerRule, DStarLite, PlanError, PlanOutcome, PlannerConfig, nearest_free_cell, path_cost,
+};
+use proptest::prelude::*;
+
+const SQRT2: f64 = std::f64::consts::SQRT_2;
+
+/// The graph definition, restated: 8-connected; a cell is impassable when its cost is at or
+/// above `lethal` (unknown NaN cells use `unknown` or are impassable); a step costs its
+/// length x (1 + w x max(cost of both cells)); a diagonal is refused when both (NoSqueeze)
+/// or either (NoCornerCut) of the two cells it passes between are impassable.
+#[derive(Clone, Debug)]
+struct Reference {
+    width: usize,
+    height: usize,
+    resolution: f64,
+    weight: f64,
+    lethal: f32,
+    unknown: Option<f32>,
+    no_corner_cut: bool,
+    costs: Vec<f32>,
+}
+
+impl Reference {
+    fn new(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        costs: &[f32],
+        cfg: &PlannerConfig,
+    ) -> Self {
+        Self {
+            width,
+            height,
+            resolution,
+            weight: cfg.cost_weight,
+            lethal: cfg.lethal_cost,
+            unknown: cfg.unknown_cost,
+            no_corner_cut: cfg.corner_rule == CornerRule::NoCornerCut,
+            costs: costs.to_vec(),
+        }
+    }
+
+    fn cost_at(&self, x: i64, y: i64) -> Option<f64> {
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+            return None;
+        }
+        let raw = self.costs[y as usize * self.width + x as usize];
+        let c = if raw.is_nan() { self.unknown? } else { raw };
+        if c >= self.lethal { None } else { Some(c as f64) }
+    }
+
+    fn step(&self, (x, y): (usize, usize), (nx, ny): (usize, usize)) -> Option<f64> {
+        let (dx, dy) = (nx as i64 - x as i64, ny as i64 - y as i64);
+        if dx.abs() > 1 || dy.abs() > 1 || (dx == 0 && dy == 0) {
+            return None;
+        }
+        let a = self.cost_at(x as i64, y as i64)?;
+        let b = self.cost_at(nx as i64, ny as i64)?;
+        let mut length = self.resolution;
+        if dx != 0 && dy != 0 {
+            let side1 = self.cost_at(nx as i64, y as i64).is_none();
+            let side2 = self.cost_at(x as i64, ny as i64).is_none();
+            let refused = if self.no_corner_cut { side1 || side2 } else { side1 && side2 };
+            if refused {
+                return None;
+            }
+            length *= SQRT2;
+        }
+        Some(length * (1.0 + self.weight * a.max(b)))
+    }
+
+    fn dijkstra(&self, start: (usize, usize), goal: (usize, usize)) -> Option<f64> {
+        #[derive(PartialEq)]
+        struct Item(f64, usize);
+        impl Eq for Item {}
+        impl PartialOrd for Item {
+            fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+                Some(self.cmp(o))
+            }
+        }
+        impl Ord for Item {
+            fn cmp(&self, o: &Self) -> Ordering {
+                o.0.partial_cmp(&self.0).unwrap_or(Ordering::Equal)
+            }
+        }
+        let n = self.width * self.height;
+        let mut dist = vec![f64::INFINITY; n];
+        let s = start.1 * self.width + start.0;
+        dist[s] = 0.0;
+        let mut heap = BinaryHeap::from([Item(0.0, s)]);
+        while let Some(Item(d, u)) = heap.pop() {
+            if d > dist[u] {
+                continue;
+            }
+            let (x, y) = (u % self.width, u / self.width);
+            if (x, y) == goal {
+                return Some(d);
+            }
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                    if nx < 0 || ny < 0 || nx >= self.width as i64 || ny >= self.height as i64 {
+                        continue;
+                    }
+                    let v = (nx as usize, ny as usize);
+                    if let Some(c) = self.step((x, y), v) {
+                        let vi = v.1 * self.width + v.0;
+                        if d + c < dist[vi] {
+                            dist[vi] = d + c;
+                            heap.push(Item(d + c, vi));
+                        }
+                    }
+                }
+            }
+        }
+        (start == goal).then_some(0.0)
+    }
+
+    /// Summed cost of a path; panics with a reason when the path is not valid.
+    fn check_path(
+        &self,
+        path: &[(usize, usize)],
+        start: (usize, usize),
+        goal: (usize, usize),
+    ) -> f64 {
+        assert_eq!(path.first(), Some(&start), "path must begin at the start");
+        assert_eq!(path.last(), Some(&goal), "path must end at the goal");
+        let mut total = 0.0;
+        for w in path.windows(2) {
+            let c = self.step(w[0], w[1]);
+            assert!(c.is_some(), "invalid step {:?} -> {:?}", w[0], w[1]);
+            total += c.unwrap_or(f64::NAN);
+        }
+        total
+    }
+}
+
+fn assert_close(ours: f64, expected: f64, what: &str) {
+    let tolerance = 1e-9 * expected.abs().max(f64::MIN_POSITIVE);
+    assert!((ours - expected).abs() <= tolerance, "{what}: {ours} vs expected {expected}");
+}
+
+/// Runs `compute` to completion (resuming after budget stops) and checks it against Dijkstra.
+fn check_against_reference(
+    planner: &mut DStarLite,
+    reference: &Reference,
+) -> Option<Vec<(usize, usize)>> {
+    let mut outcome = planner.compute();
+    let mut rounds = 0;
+    while let PlanOutcome::Incomplete { .. } = outcome {
+        rounds += 1;
+        assert!(rounds < 100_000, "compute never finished");
+        assert!(planner.path().is_none(), "no path may be offered while incomplete");
+        outcome = planner.compute();
+    }
+    let (start, goal) = (planner.start(), planner.goal());
+    let expected = reference.dijkstra(start, goal);
+    match (outcome, expected) {
+        (PlanOutcome::Found { cost, .. }, Some(e)) => {
+            assert_close(cost, e, "path cost");
+            let path = planner.path().expect("a found plan has a path");
+            let summed = reference.check_path(&path, start, goal);
+            assert_close(summed, cost, "summed edge cost of the path");
+            Some(path)
+        }
+        (PlanOutcome::NoPath { .. }, None) => {
+            assert!(planner.path().is_none());
+            None
+        }
+        (o, e) => panic!("planner {o:?} but Dijkstra {e:?} from {start:?} to {goal:?}"),
+    }
+}
+
+/// Maps two uniform numbers to a cell value: obstacle with probability `density`, a few
+/// unknown cells, otherwise free or a random cost.
+fn cell_value(u: f32, c: f32, density: f32) -> f32 {
+    if u < density {
+        1.0
+    } else if u > 0.97 {
+        f32::NAN
+    } else if c < 0.4 {
+        0.0
+    } else {
+        ((c - 0.4) / 0.6).min(1.0)
+    }
+}
+
+#[derive(Debug, Clone)]
+enum Op {
+    /// Random cells get random values (blocking, unblocking, cost changes).
+    Cells(Vec<(f64, f32, f32)>),
+    /// Blocks the cell at this fraction of the current path.
+    BlockOnPath(f64),
+    /// Raises the cost of a square around the cell at this fraction of the path.
+    HazardOnPath(f64, usize, f32),
+    /// Clears all cells in a square around a random cell.
+    Clear(f64, usize),
+    /// Moves the start this many cells along the current path.
+    MoveAlongPath(usize),
+    /// Moves the start to a random cell.
+    Jump(f64),
+}
+
+fn op_strategy() -> impl Strategy<Value = (Op, bool)> {
+    let unit = 0.0f64..1.0;
+    let op = prop_oneof![
+        3 => prop::collection::vec((0.0f64..1.0, 0.0f32..1.0, 0.0f32..1.0), 1..12).prop_map(Op::Cells),
+        3 => unit.clone().prop_map(Op::BlockOnPath),
+        2 => (unit.clone(), 0usize..4, 0.0f32..1.0).prop_map(|(f, r, v)| Op::HazardOnPath(f, r, v)),
+        1 => (unit.clone(), 0usize..5).prop_map(|(f, r)| Op::Clear(f, r)),
+        3 => (1usize..6).prop_map(Op::MoveAlongPath),
+        1 => unit.prop_map(Op::Jump),
+    ];
+    (op, prop::bool::weighted(0.7))
+}
+
+#[derive(Debug, Clone)]
+struct Scenario {
+    width: usize,
+    height: usize,
+    cells: Vec<f32>,
+    start: f64,
+    goal: f64,
+    config: PlannerConfig,
+    ops: Vec<(Op, bool)>,
+}
+
+fn scenario_strategy() -> impl Strategy<Value = Scenario> {
+    let config = (
+        prop::sample::select(vec![0.0, 1.0, 10.0, 37.5]),
+        prop::sample::select(vec![1.0f32, 0.8]),
+        prop::option::weighted(0.3, 0.0f32..0.9),
+        prop::bool::ANY,
+        prop::option::weighted(0.2, 1usize..40),
+    )
+        .prop_map(|(w, lethal, unknown, strict, budget)| PlannerConfig {
+            cost_weight: w,
+            lethal_cost: lethal,
+            unknown_cost: unknown,
+            corner_rule: if strict { CornerRule::NoCornerCut } else { CornerRule::NoSqueeze },
+            max_expansions: budget,
+        });
+    (1usize..=60, 1usize..=60, 0.0f32..0.3)
+        .prop_flat_map(move |(w, h, density)| {
+            let cells = prop::collection::vec((0.0f32..1.0, 0.0f32..1.0), w * h)
+                .prop_map(move |v| v.into_iter().map(|(u, c)| cell_value(u, c, density)).collect());
+            (
+                Just(w),
+                Just(h),
+                cells,
+                0.0f64..1.0,
+                0.0f64..1.0,
+                config.clone(),
+                prop::collection::vec(op_strategy(), 1..14),
+            )
+        })
+        .prop_map(|(width, height, cells, start, goal, config, ops)| Scenario {
+            width,
+            height,
+            cells,
+            start,
+            goal,
+            config,
+            ops,
+        })
+}
+
+fn pick(fraction: f64, len: usize) -> usize {
+    ((fraction * len as f64) as usize).min(len - 1)
+}
+
+fn run_scenario(s: &Scenario) {
+    let (w, h) = (s.width, s.height);
+    let n = w * h;
+    let geometry = GridGeometry::new(w, h, 0.05, -1.0, 2.0);
+    let cell = |f: f64| {
+        let i = pick(f, n);
+        (i % w, i / w)
+    };
+    let (start, goal) = (cell(s.start), cell(s.goal));
+    let mut reference = Reference::new(w, h, 0.05, &s.cells, &s.config);
+    let mut planner =
+        DStarLite::new(geometry, &s.cells, start, goal, s.config).expect("valid input");
+    let mut path = check_against_reference(&mut planner, &reference);
+    for (op, check) in &s.ops {
+        let mut changes: Vec<(usize, f32)> = Vec::new();
+        let current = path.clone().unwrap_or_else(|| vec![planner.start()]);
+        let square =
+            |(cx, cy): (usize, usize), r: usize, value: f32, out: &mut Vec<(usize, f32)>| {
+                for y in cy.saturating_sub(r)..(cy + r + 1).min(h) {
+                    for x in cx.saturating_sub(r)..(cx + r + 1).min(w) {
+                        out.push((y * w + x, value));
+                    }
+                }
+            };
+        match op {
+            Op::Cells(list) => {
+                for &(f, u, c) in list {
+                    changes.push((pick(f, n), cell_value(u, c, 0.2)));
+                }
+            }
+            Op::BlockOnPath(f) => {
+                let (x, y) = current[pick(*f, current.len())];
+                changes.push((y * w + x, 1.0));
+            }
+            Op::HazardOnPath(f, r, v) => {
+                square(current[pick(*f, current.len())], *r, *v, &mut changes)
+            }
+            Op::Clear(f, r) => square(cell(*f), *r, 0.0, &mut changes),
+            Op::MoveAlongPath(k) => {
+                let next = current[(*k).min(current.len() - 1)];
+                planner.move_start(next).expect("in grid");
+            }
+            Op::Jump(f) => planner.move_start(cell(*f)).expect("in grid"),
+        }
+        if !changes.is_empty() {
+            planner.update_costs(&changes).expect("valid changes");
+            for &(i, v) in &changes {
+                reference.costs[i] = v;
+            }
+        }
+        if *check {
+            path = check_against_reference(&mut planner, &reference);
+        }
+    }
+    check_against_reference(&mut planner, &reference);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    #[test]
+    fn matches_dijkstra_under_changes_and_moves(s in scenario_strategy()) {
+        run_scenario(&s);
+    }
+
+    #[test]
+    fn goal_changes_match_dijkstra(
+        (w, h, cells) in (2usize..=40, 2usize..=40).prop_flat_map(|(w, h)| {
+            let cells = prop::collection::vec((0.0f32..1.0, 0.0f32..1.0), w * h)
+                .prop_map(|v| v.into_iter().map(|(u, c)| cell_value(u, c, 0.25)).collect::<Vec<_>>());
+            (Just(w), Just(h), cells)
+        }),
+        goals in prop::collection::vec(0.0f64..1.0, 1..5),
+    ) {
+        let config = PlannerConfig::default();
+        let geometry = GridGeometry::new(w, h, 0.1, 0.0, 0.0);
+        let reference = Reference::new(w, h, 0.1, &cells, &config);
+        let mut planner = DStarLite::new(geometry, &cells, (0, 0), (w - 1, h - 1), config).unwrap();
+        check_against_reference(&mut planner, &reference);
+        for f in goals {
+            let i = pick(f, w * h);
+            planner.set_goal((i % w, i / w)).unwrap();
+            check_against_reference(&mut planner, &reference);
+        }
+    }
+}
+
+fn open(w: usize, h: usize) -> (GridGeometry, Vec<f32>) {
+    (GridGeometry::new(w, h, 0.1, 0.0, 0.0), vec![0.0; w * h])
+}
+
+#[test]
+fn straight_and_diagonal_costs_on_a_free_grid() {
+    let (g, costs) = open(10, 10);
+    let mut p = DStarLite::new(g, &costs, (0, 0), (9, 0), PlannerConfig::default()).unwrap();
+    assert_close(p.compute().cost().unwrap(), 0.9, "straight");
+    assert_eq!(p.path().unwrap().len(), 10);
+    p.set_goal((9, 9)).unwrap();
+    assert_close(p.compute().cost().unwrap(), 0.9 * SQRT2, "diagonal");
+    p.set_goal((9, 4)).unwrap();
+    assert_close(p.compute().cost().unwrap(), 0.5 + 0.4 * SQRT2, "octile");
+}
+
+#[test]
+fn edge_cost_takes_the_worse_cell_of_each_step() {
+    let g = GridGeometry::new(3, 1, 0.1, 0.0, 0.0);
+    let config = PlannerConfig { cost_weight: 10.0, ..PlannerConfig::default() };
+    let mut p = DStarLite::new(g, &[0.0, 0.5, 0.0], (0, 0), (2, 0), config).unwrap();
+    // Two steps, each touching the 0.5 cell: 2 x 0.1 x (1 + 10 x 0.5).
+    assert_close(p.compute().cost().unwrap(), 1.2, "weighted");
+}
+
+#[test]
+fn corner_rules() {
+    let g = GridGeometry::new(2, 2, 1.0, 0.0, 0.0);
+    let squeeze = [0.0, 1.0, 1.0, 0.0];
+    let mut p = DStarLite::new(g, &squeeze, (0, 0), (1, 1), PlannerConfig::default()).unwrap();
+    assert!(matches!(p.compute(), PlanOutcome::NoPath { .. }), "no squeezing between obstacles");
+    let corner = [0.0, 1.0, 0.0, 0.0];
+    let mut p = DStarLite::new(g, &corner, (0, 0), (1, 1), PlannerConfig::default()).unwrap();
+    assert_close(p.compute().cost().unwrap(), SQRT2, "grazing a corner is allowed by default");
+    let strict = PlannerConfig { corner_rule: CornerRule::NoCornerCut, ..PlannerConfig::default() };
+    let mut p = DStarLite::new(g, &corner, (0, 0), (1, 1), strict).unwrap();
+    assert_close(p.compute().cost().unwrap(), 2.0, "strict rule goes around");
+    assert_eq!(p.path().unwrap(), vec![(0, 0), (0, 1), (1, 1)]);
+}
+
+#[test]
+fn corner_rule_follows_side_cell_changes() {
+    // Blocking a side cell changes a diagonal between two other cells.
+    let g = GridGeometry::new(2, 2, 1.0, 0.0, 0.0);
+    let mut p =
+        DStarLite::new(g, &[0.0, 1.0, 0.0, 0.0], (0, 0), (1, 1), PlannerConfig::default()).unwrap();
+    assert_close(p.compute().cost().unwrap(), SQRT2, "diagonal open");
+    p.update_costs(&[(2, 1.0)]).unwrap();
+    assert!(matches!(p.compute(), PlanOutcome::NoPath { .. }));
+    p.update_costs(&[(1, 0.0)]).unwrap();
+    assert_close(p.compute().cost().unwrap(), SQRT2, "reopened");
+}
+
+#[test]
+fn start_equal_to_goal_costs_nothing() {
+    let (g, costs) = open(5, 5);
+    let mut p = DStarLite::new(g, &costs, (2, 3), (2, 3), PlannerConfig::default()).unwrap();
+    assert_eq!(p.compute().cost(), Some(0.0));
+    assert_eq!(p.path().unwrap(), vec![(2, 3)]);
+}
+
+#[test]
+fn walled_off_goal_gives_no_path_after_few_expansions() {
+    let (g, mut costs) = open(200, 200);
+    // A ring of obstacles around a 3x3 pocket holding the goal.
+    for y in 148..=152 {
+        for x in 148..=152 {
+            if x == 148 || x == 152 || y == 148 || y == 152 {
+                costs[y * 200 + x] = 1.0;
+            }
+        }
+    }
+    let mut p = DStarLite::new(g, &costs, (0, 0), (150, 150), PlannerConfig::default()).unwrap();
+    match p.compute() {
+        PlanOutcome::NoPath { expanded } => assert!(expanded <= 9, "expanded {expanded} cells"),
+        other => panic!("expected no path, got {other:?}"),
+    }
+    assert!(p.path().is_none());
+    // Opening the ring after the fact finds the way out.
+    p.update_costs(&[(150 * 200 + 148, 0.0)]).unwrap();
+    let reference = Reference::new(
+        200,
+        200,
+        0.1,
+        &{
+            let mut c = costs.clone();
+            c[150 * 200 + 148] = 0.0;
+            c
+        },
+        &PlannerConfig::default(),
+    );
+    check_against_reference(&mut p, &reference);
+}
+
+#[test]
+fn blocked_endpoints_give_no_path_at_once() {
+    let (g, mut costs) = open(50, 50);
+    costs[0] = 1.0;
+    let mut p = DStarLite::new(g, &costs, (0, 0), (49, 49), PlannerConfig::default()).unwrap();
+    assert_eq!(p.compute(), PlanOutcome::NoPath { expanded: 0 });
+    p.move_start((1, 1)).unwrap();
+    assert!(p.compute().cost().is_some());
+    p.update_costs(&[(49 * 50 + 49, 1.0)]).unwrap();
+    assert_eq!(p.compute(), PlanOutcome::NoPath { expanded: 0 });
+}
+
+#[test]
+fn unknown_cells_blocked_or_priced() {
+    let g = GridGeometry::new(3, 1, 0.1, 0.0, 0.0);
+    let costs = [0.0, f32::NAN, 0.0];
+    let mut p = DStarLite::new(g, &costs, (0, 0), (2, 0), PlannerConfig::default()).unwrap();
+    assert!(matches!(p.compute(), PlanOutcome::NoPath { .. }));
+    let priced = PlannerConfig { unknown_cost: Some(0.5), ..PlannerConfig::default() };
+    let mut p = DStarLite::new(g, &costs, (0, 0), (2, 0), priced).unwrap();
+    assert_close(p.compute().cost().unwrap(), 1.2, "unknown at 0.5");
+}
+
+#[test]
+fn stale_plans_are_not_offered() {
+    let (g, costs) = open(10, 10);
+    let mut p = DStarLite::new(g, &costs, (0, 0), (9, 9), PlannerConfig::default()).unwrap();
+    assert!(p.path().is_none(), "nothing computed yet");
+    p.compute();
+    assert!(p.path().is_some());
+    p.update_costs(&[(55, 0.7)]).unwrap();
+    assert!(p.path().is_none(), "costs changed since compute");
+    p.compute();
+    p.move_start((1, 1)).unwrap();
+    assert!(p.path().is_none(), "start moved since compute");
+    // A change to the same value is no change.
+    p.compute();
+    assert_eq!(p.update_costs(&[(55, 0.7), (3, 0.0)]).unwrap(), 0);
+    assert!(p.path().is_some());
+}
+
+#[test]
+fn repeated_index_in_a_batch_takes_the_last_value() {
+    let (g, costs) = open(3, 1);
+    let mut p = DStarLite::new(g, &costs, (0, 0), (2, 0), PlannerConfig::default()).unwrap();
+    p.compute();
+    assert_eq!(p.update_costs(&[(1, 1.0), (1, 0.0)]).unwrap(), 0);
+    assert_eq!(p.update_costs(&[(1, 0.0), (1, 1.0)]).unwrap(), 1);
+    assert!(matches!(p.compute(), PlanOutcome::NoPath { .. }));
+}
+
+#[test]
+fn update_rect_equals_explicit_changes() {
+    let (g, costs) = open(30, 30);
+    let mut a = DStarLite::new(g, &costs, (0, 0), (29, 29), PlannerConfig::default()).unwrap();
+    let mut b = a.clone();
+    a.compute();
+    b.compute();
+    let mut next = costs.clone();
+    let mut explicit = Vec::new();
+    for y in 10..20 {
+        for x in 12..18 {
+            next[y * 30 + x] = if x == 15 { 1.0 } else { 0.6 };
+            explicit.push((y * 30 + x, next[y * 30 + x]));
+        }
+    }
+    assert_eq!(a.update_rect(CellRect::new(0, 0, 30, 30), &next).unwrap(), 60);
+    b.update_costs(&explicit).unwrap();
+    assert_eq!(a.compute().cost(), b.compute().cost());
+    assert_eq!(a.path(), b.path());
+}
+
+#[test]
+fn bad_input_is_rejected_with_a_named_error() {
+    let (g, costs) = open(4, 4);
+    let cfg = PlannerConfig::default();
+    assert!(matches!(
+        DStarLite::new(g, &costs[..15], (0, 0), (1, 1), cfg),
+        Err(PlanError::CostsLength { expected: 16, got: 15, .. })
+    ));
+    let mut bad = costs.clone();
+    bad[5] = 1.5;
+    assert!(matches!(
+        DStarLite::new(g, &bad, (0, 0), (1, 1), cfg),
+        Err(PlanError::InvalidCost { index: 5, .. })
+    ));
+    bad[5] = -0.1;
+    assert!(matches!(
+        DStarLite::new(g, &bad, (0, 0), (1, 1), cfg),
+        Err(PlanError::InvalidCost { index: 5, .. })
+    ));
+    assert!(matches!(
+        DStarLite::new(g, &costs, (4, 0), (1, 1), cfg),
+        Err(PlanError::CellOutOfGrid { what: "start", x: 4, .. })
+    ));
+    let bad_cfg = PlannerConfig { cost_weight: f64::NAN, ..cfg };
+    assert!(matches!(
+        DStarLite::new(g, &costs, (0, 0), (1, 1), bad_cfg),
+        Err(PlanError::InvalidConfig { field: "cost_weight", .. })
+    ));
+    assert!(matches!(
+        DStarLite::new(GridGeometry::new(0, 4, 0.1, 0.0, 0.0), &[], (0, 0), (0, 0), cfg),
+        Err(PlanError::GridSize { .. })
+    ));
+    let mut p = DStarLite::new(g, &costs, (0, 0), (3, 3), cfg).unwrap();
+    let before = p.compute();
+    // A batch with one bad entry changes nothing.
+    assert!(matches!(
+        p.update_costs(&[(2, 1.0), (16, 0.0)]),
+        Err(PlanError::IndexOutOfGrid { index: 16, .. })
+    ));
+    assert!(matches!(
+        p.update_costs(&[(2, 1.0), (3, f32::INFINITY)]),
+        Err(PlanError::InvalidCost { .. })
+    ));
+    assert_eq!(p.compute().cost(), before.cost());
+    assert!(p.move_start((0, 4)).is_err());
+    assert!(p.set_goal((9, 9)).is_err());
+}
+
+#[test]
+fn config_defaults_and_serde() {
+    let parsed: PlannerConfig = serde_json::from_str("{}").unwrap();
+    assert_eq!(parsed, PlannerConfig::default());
+    assert_eq!(parsed.cost_weight, 10.0);
+    let custom: PlannerConfig = serde_json::from_str(
+        r#"{"cost_weight":2.5,"corner_rule":"no_corner_cut","unknown_cost":0.4}"#,
+    )
+    .unwrap();
+    assert_eq!(custom.corner_rule, CornerRule::NoCornerCut);
+    assert_eq!(custom.unknown_cost, Some(0.4));
+    let round: PlannerConfig =
+        serde_json::from_str(&serde_json::to_string(&custom).unwrap()).unwrap();
+    assert_eq!(round, custom);
+    assert!(serde_json::from_str::<PlannerConfig>(r#"{"weight":2}"#).is_err());
+}
+
+#[test]
+fn nearest_free_cell_matches_brute_force() {
+    let (g, mut costs) = open(21, 21);
+    for y in 5..16 {
+        for x in 3..14 {
+            costs[y * 21 + x] = 1.0;
+        }
+    }
+    let p = DStarLite::new(g, &costs, (0, 0), (20, 20), PlannerConfig::default()).unwrap();
+    for &(x, y) in &[(8usize, 10usize), (4, 6), (13, 15), (0, 0)] {
+        let found = nearest_free_cell(p.graph(), (x, y), 20).unwrap();
+        assert!(costs[found.1 * 21 + found.0] < 1.0);
+        let best = (0..21 * 21)
+            .filter(|&i| costs[i] < 1.0)
+            .map(|i| (i % 21).abs_diff(x).pow(2) + (i / 21).abs_diff(y).pow(2))
+            .min()
+            .unwrap();
+        assert_eq!(found.0.abs_diff(x).pow(2) + found.1.abs_diff(y).pow(2), best);
+    }
+    assert!(matches!(nearest_free_cell(p.graph(), (8, 10), 2), Err(PlanError::NoFreeCell { .. })));
+}
+
+#[test]
+fn path_cost_helper_agrees_with_reported_cost() {
+    let (g, mut costs) = open(20, 20);
+    for (i, c) in costs.iter_mut().enumerate() {
+        *c = ((i * 7919) % 97) as f32 / 120.0;
+    }
+    let mut p = DStarLite::new(g, &costs, (1, 2), (18, 17), PlannerConfig::default()).unwrap();
+    let cost = p.compute().cost().unwrap();
+    let path = p.path().unwrap();
+    assert_close(path_cost(p.graph(), &path).unwrap(), cost, "path_cost");
+    assert_eq!(path_cost(p.graph(), &[(0, 0), (2, 0)]), None, "non-adjacent steps are rejected");
+    let world = p.path_world().unwrap();
+    assert!((world[0].0 - 0.15).abs() < 1e-12 && (world[0].1 - 0.25).abs() < 1e-12);
+}
