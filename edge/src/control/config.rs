@@ -43,7 +43,9 @@ pub struct CriticConfig {
     /// Distance (m) from the rollout's last point to the path point `path_lookahead`
     /// metres of arc length ahead of the robot's projection on the path.
     pub path_follow_weight: f64,
-    /// Lookahead along the path (m); `None` means the horizon's reach `vx_max * steps * dt`.
+    /// Lookahead along the path (m); `None` means 1.75 x the horizon's reach
+    /// (`vx_max * steps * dt`): a target beyond the reach keeps rewarding progress on
+    /// detours, where a target within it would pull rollouts straight at it.
     pub path_lookahead: Option<f64>,
     /// Mean distance (m) of rollout points to the goal, active within
     /// `goal_activation_distance` of the goal (or always when no path is given); path
@@ -87,7 +89,7 @@ impl Default for CriticConfig {
             hazard_weight: 40.0,
             hazard_power: 1.0,
             collision_cost: 1.0e4,
-            clearance_weight: 4.0,
+            clearance_weight: 1.0,
             clearance_distance: 0.25,
             smoothness_weight: 0.5,
             prefer_forward_weight: 5.0,
@@ -106,7 +108,8 @@ pub struct MppiConfig {
     pub steps: usize,
     /// Model step and expected control period (s).
     pub dt: f64,
-    /// Softmax temperature lambda.
+    /// Softmax temperature lambda (lower than Nav2's 0.3 because these critics are
+    /// averages over the rollout, so cost differences between samples are small).
     pub temperature: f64,
     /// Weight of the control-cost term `gamma / sigma^2 * u . (v - u)` (Nav2's gamma).
     pub gamma: f64,
@@ -137,7 +140,7 @@ impl Default for MppiConfig {
             samples: 2000,
             steps: 56,
             dt: 0.05,
-            temperature: 0.3,
+            temperature: 0.05,
             gamma: 0.015,
             noise_std: NoiseStd::default(),
             noise_hold_steps: 4,

@@ -234,7 +234,8 @@ impl CriticFields {
                     // hugging an obstacle) or whose hazard cost is above the threshold (a
                     // path through a hazard) are not targets.
                     let (wi, wj) = (i - r, j - r);
-                    let in_window = wi >= 0 && wj >= 0 && (wi as usize) < width && (wj as usize) < height;
+                    let in_window =
+                        wi >= 0 && wj >= 0 && (wi as usize) < width && (wj as usize) < height;
                     if in_window {
                         let k = wj as usize * width + wi as usize;
                         marked += 1;

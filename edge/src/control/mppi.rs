@@ -162,7 +162,7 @@ impl Mppi {
         let robot = (state.x, state.y);
         let to_goal = (goal.0 - state.x).hypot(goal.1 - state.y);
         let lookahead =
-            cr.path_lookahead.unwrap_or(cfg.velocity.vx_max * cfg.dt * cfg.steps as f64);
+            cr.path_lookahead.unwrap_or(1.75 * cfg.velocity.vx_max * cfg.dt * cfg.steps as f64);
         let projection = project(path, robot, lookahead);
         let active = ActiveCritics {
             path_align: projection.is_some()
@@ -227,7 +227,8 @@ impl Mppi {
                 let mut extra = 0.0;
                 let mut target = p.lookahead_point;
                 let limit = cr.path_hazard_threshold as f32;
-                while !self.fields.path_target_ok(target.0, target.1, limit) && extra < cfg.reach() {
+                while !self.fields.path_target_ok(target.0, target.1, limit) && extra < cfg.reach()
+                {
                     extra += step;
                     target = walk(path, p.segment, p.point, lookahead + extra);
                 }
