@@ -17,6 +17,7 @@ pub mod keys;
 pub mod limits;
 pub mod report;
 pub mod status;
+pub mod zenoh_config;
 
 pub use cmd::VelocityCommand;
 pub use codec::{AnyBinary, BinaryMessage, FORMAT_VERSION, JsonMessage, MessageKind};
@@ -34,3 +35,4 @@ pub use keys::{KeyError, KeySpace, ParsedKey, RobotId, RobotTopic};
 pub use limits::Limits;
 pub use report::{Hazard, HazardReport, ReportError};
 pub use status::{CloudLink, EdgeStatus};
+pub use zenoh_config::{ConfigError, ZenohMode, ZenohSettings};
