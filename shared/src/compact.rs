@@ -16,10 +16,15 @@ pub(crate) trait Packed: Copy + serde::Serialize + for<'de> serde::Deserialize<'
     const NAME: &'static str;
     fn write_le(self, out: &mut Vec<u8>);
     fn read_le(bytes: &[u8]) -> Self;
+    /// What a JSON `null` element means, if anything (non-finite floats are written as
+    /// `null` by JSON serialisers).
+    fn from_null() -> Option<Self> {
+        None
+    }
 }
 
 macro_rules! packed {
-    ($t:ty, $name:literal) => {
+    ($t:ty, $name:literal $(, null = $null:expr)?) => {
         impl Packed for $t {
             const SIZE: usize = std::mem::size_of::<$t>();
             const NAME: &'static str = $name;
@@ -31,12 +36,15 @@ macro_rules! packed {
                 raw.copy_from_slice(bytes);
                 <$t>::from_le_bytes(raw)
             }
+            $(fn from_null() -> Option<Self> {
+                Some($null)
+            })?
         }
     };
 }
 
 packed!(u16, "u16");
-packed!(f32, "f32");
+packed!(f32, "f32", null = f32::NAN);
 packed!(i8, "i8");
 
 pub(crate) fn serialize<T: Packed, S: Serializer>(values: &[T], s: S) -> Result<S::Ok, S::Error> {
@@ -77,8 +85,11 @@ impl<'de, T: Packed> Visitor<'de> for PackedVisitor<T> {
 
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<T>, A::Error> {
         let mut values = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(MAX_PREALLOC));
-        while let Some(v) = seq.next_element()? {
-            values.push(v);
+        while let Some(v) = seq.next_element::<Option<T>>()? {
+            match v.or_else(T::from_null) {
+                Some(v) => values.push(v),
+                None => return Err(de::Error::invalid_type(de::Unexpected::Option, &self)),
+            }
         }
         Ok(values)
     }
@@ -160,5 +171,15 @@ mod tests {
         let json = serde_json::to_string(&v).unwrap();
         assert_eq!(json, r#"{"a":[7,65535],"b":[0.5],"c":[-1]}"#);
         assert_eq!(serde_json::from_str::<Arrays>(&json).unwrap(), v);
+    }
+
+    #[test]
+    fn json_null_is_nan_for_floats_only() {
+        let v = Arrays { a: vec![], b: vec![f32::INFINITY, 2.0], c: vec![] };
+        let json = serde_json::to_string(&v).unwrap();
+        assert_eq!(json, r#"{"a":[],"b":[null,2.0],"c":[]}"#);
+        let back = serde_json::from_str::<Arrays>(&json).unwrap();
+        assert!(back.b[0].is_nan() && back.b[1] == 2.0);
+        assert!(serde_json::from_str::<Arrays>(r#"{"a":[null],"b":[],"c":[]}"#).is_err());
     }
 }
