@@ -1,5 +1,6 @@
 //! LaC's onboard runtime: turns RGB-D frames and the cloud's hazard reports into a
 //! fused navigation cost map, plans on it and drives the robot.
 
+pub mod control;
 pub mod map;
 pub mod plan;

@@ -61,6 +61,10 @@ impl<'a> CostGridRef<'a> {
     }
 }
 
+/// Marks the path's cells: given the seed domain's world box `[x0, y0, x1, y1]`, calls
+/// `mark(wx, wy)` at points along the path inside it.
+pub(crate) type PathSeeder<'a> = &'a dyn Fn([f64; 4], &mut dyn FnMut(f64, f64));
+
 /// Per-call parameters of the fields.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct FieldParams {
@@ -129,7 +133,7 @@ impl CriticFields {
         grid: &CostGridRef<'_>,
         robot: (f64, f64),
         p: &FieldParams,
-        path_seeds: Option<&dyn Fn([f64; 4], &mut dyn FnMut(f64, f64))>,
+        path_seeds: Option<PathSeeder<'_>>,
     ) -> Result<(), ControlError> {
         let g = grid.geometry();
         let res = g.resolution;
@@ -336,6 +340,84 @@ impl CriticFields {
             path_distance: bilinear(&self.path_distance),
             clearance: bilinear(&self.clearance),
             collides: self.collide[near] != 0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng, rngs::SmallRng};
+
+    fn params(radius: f64) -> FieldParams {
+        FieldParams {
+            reach: 1.0,
+            footprint_radius: radius,
+            lethal_cost: 1.0,
+            unknown_cost: 1.0,
+            clearance_distance: 0.2,
+            path_distance_cap: 0.5,
+            path_hazard_threshold: 0.3,
+            path_blocked_ratio: 0.07,
+            hazard_weight: 1.0,
+            hazard_power: 1.0,
+            path_weight: 0.0,
+            clearance_weight: 0.0,
+        }
+    }
+
+    /// Brute-force distance from a point to the nearest lethal cell's square (the outside of
+    /// the grid counts as lethal).
+    fn clearance(g: &GridGeometry, cells: &[f32], px: f64, py: f64) -> f64 {
+        let s = g.resolution;
+        let mut best = (px - g.origin_x)
+            .min(py - g.origin_y)
+            .min(g.origin_x + g.width as f64 * s - px)
+            .min(g.origin_y + g.height as f64 * s - py);
+        for y in 0..g.height {
+            for x in 0..g.width {
+                if cells[g.index(x, y)] >= 1.0 {
+                    let (x0, y0) = (g.origin_x + x as f64 * s, g.origin_y + y as f64 * s);
+                    let dx = (x0 - px).max(0.0).max(px - (x0 + s));
+                    let dy = (y0 - py).max(0.0).max(py - (y0 + s));
+                    best = best.min(dx.hypot(dy));
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn collision_flag_is_conservative_and_tight_within_two_cell_diagonals() {
+        let mut rng = SmallRng::seed_from_u64(3);
+        for case in 0..12 {
+            let res = [0.05, 0.1][case % 2];
+            let g = GridGeometry::new(50, 40, res, -1.0, 0.5);
+            let cells: Vec<f32> =
+                (0..g.len()).map(|_| if rng.random_bool(0.02) { 1.0 } else { 0.3 }).collect();
+            let grid = CostGridRef::new(g, &cells).unwrap();
+            let radius = rng.random_range(0.0..0.4);
+            let robot = (g.origin_x + 25.0 * res, g.origin_y + 20.0 * res);
+            let mut f = CriticFields::default();
+            f.build(&grid, robot, &params(radius), None).unwrap();
+            let (inv, ou, ov) = f.offsets(robot);
+            for _ in 0..400 {
+                let (dx, dy) = (rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+                let (px, py) = (robot.0 + dx, robot.1 + dy);
+                let s = f.sample(dx as f32 * inv + ou, dy as f32 * inv + ov);
+                let c = clearance(&g, &cells, px, py);
+                if !s.collides {
+                    assert!(
+                        c >= radius - 1e-4,
+                        "case {case}: free flag at clearance {c} < radius {radius}"
+                    );
+                }
+                if c > radius + 2.0 * SQRT_2 * res + 1e-4 {
+                    assert!(!s.collides, "case {case}: flagged at clearance {c} (radius {radius})");
+                }
+                // Hazard: bilinear between cell centres, independent of the flag.
+                assert!((0.0..=1.0).contains(&s.hazard));
+            }
         }
     }
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::config::MppiConfig;
 use super::critics::{CriticCosts, FieldWeights, evaluate_sequence};
 use super::error::ControlError;
-use super::fields::{CostGridRef, CriticFields, FieldParams};
+use super::fields::{CostGridRef, CriticFields, FieldParams, PathSeeder};
 use super::model::{ChannelBounds, Command, Pose, RobotState, clamp_to_box, limit_command};
 use super::noise::{CHUNK_SAMPLES, chunk_rng};
 use super::path::{project, rasterize, validate_path, walk};
@@ -16,6 +16,9 @@ use super::rollout::{RolloutPlan, rollout_chunk};
 
 /// Largest |w * dt| for which rollouts use the small-angle rotation instead of `sin_cos`.
 const SMALL_ANGLE: f64 = 0.35;
+
+/// One parallel work item: chunk index, its controls, costs and collision counts.
+type ChunkWork<'a> = (usize, ((&'a mut [f32], &'a mut [f32]), &'a mut [u32]));
 
 /// Summary of the sampled costs of one call.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -197,10 +200,10 @@ impl Mppi {
         let seed_step = cost.geometry().resolution * 0.5;
         let seeder = |bounds: [f64; 4], mark: &mut dyn FnMut(f64, f64)| {
             if let Some(p) = projection {
-                rasterize(path, p.segment, p.point, bounds, seed_step, |x, y| mark(x, y));
+                rasterize(path, p.segment, p.point, bounds, seed_step, &mut *mark);
             }
         };
-        let seeder_ref: Option<&dyn Fn([f64; 4], &mut dyn FnMut(f64, f64))> =
+        let seeder_ref: Option<PathSeeder<'_>> =
             if active.path_align { Some(&seeder) } else { None };
         self.fields.build(cost, robot, &params, seeder_ref)?;
         let weights = FieldWeights {
@@ -271,10 +274,7 @@ impl Mppi {
         let per_sample = cfg.steps * self.channels;
         let (seed, iteration) = (self.seed, self.iteration);
         let fields = &self.fields;
-        let work = |(chunk, ((controls, costs), hits)): (
-            usize,
-            ((&mut [f32], &mut [f32]), &mut [u32]),
-        )| {
+        let work = |(chunk, ((controls, costs), hits)): ChunkWork<'_>| {
             let mut rng = chunk_rng(seed, iteration, chunk as u64);
             rollout_chunk(&plan, fields, &mut rng, controls, costs, hits);
         };
@@ -381,4 +381,56 @@ fn validate_state(s: &RobotState) -> Result<(), ControlError> {
 fn wrap(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     (a + PI).rem_euclid(TAU) - PI
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::config::NoiseStd;
+    use crate::map::GridGeometry;
+
+    /// With one noiseless sample the hot loop scores exactly the optimal sequence, so its
+    /// fused cost must equal the sum of the separately computed critic terms.
+    #[test]
+    fn fused_rollout_cost_matches_the_critic_breakdown() {
+        let g = GridGeometry::new(80, 60, 0.05, 0.0, 0.0);
+        let mut cells = vec![0.0f32; g.len()];
+        for y in 0..g.height {
+            for x in 0..g.width {
+                let (wx, wy) = g.cell_center(x, y);
+                let d2 = (wx - 2.3).powi(2) + (wy - 1.6).powi(2);
+                cells[g.index(x, y)] = (0.8 * (-d2 / 0.1).exp()) as f32;
+                if (3.2..3.3).contains(&wx) && wy < 1.0 {
+                    cells[g.index(x, y)] = 1.0;
+                }
+            }
+        }
+        let grid = CostGridRef::new(g, &cells).unwrap();
+        let path: Vec<(f64, f64)> = (0..=25).map(|i| (1.0 + i as f64 * 0.1, 1.5)).collect();
+        for (model, goal) in [
+            (crate::control::MotionModel::Unicycle, (3.5, 1.5, None)),
+            (crate::control::MotionModel::Holonomic, (1.9, 1.6, Some(1.0))),
+        ] {
+            let cfg = MppiConfig {
+                model,
+                samples: 1,
+                threads: 1,
+                noise_std: NoiseStd { v: 0.0, vy: 0.0, w: 0.0 },
+                ..MppiConfig::default()
+            };
+            let mut m = Mppi::new(cfg, 0).unwrap();
+            let mut state = RobotState { x: 1.2, y: 1.3, yaw: 0.3, v: 0.2, vy: 0.0, w: 0.1 };
+            for _ in 0..5 {
+                let out = m.compute(state, &grid, &path, goal).unwrap();
+                let fused = out.stats.min;
+                let parts = out.stats.optimal.total;
+                assert!(
+                    (fused - parts).abs() <= 1e-3 * (1.0 + parts.abs()),
+                    "{model:?}: {fused} vs {parts}"
+                );
+                state.x += out.cmd.v * 0.05;
+                state.v = out.cmd.v;
+            }
+        }
+    }
 }

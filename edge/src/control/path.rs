@@ -122,7 +122,7 @@ fn clip(
             }
         }
     }
-    (t0 <= t1).then(|| ((a.0 + dx * t0, a.1 + dy * t0), (a.0 + dx * t1, a.1 + dy * t1)))
+    (t0 <= t1).then_some(((a.0 + dx * t0, a.1 + dy * t0), (a.0 + dx * t1, a.1 + dy * t1)))
 }
 
 fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {

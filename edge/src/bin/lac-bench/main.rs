@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod mppi;
 mod plan;
 
 #[derive(Debug, Parser)]
@@ -14,6 +15,11 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Bench {
+    /// One MPPI control iteration (2000 x 56) on a 200x200 cost grid, one thread and all.
+    Mppi {
+        #[arg(long)]
+        json: bool,
+    },
     /// D* Lite initial plan and replans on an 800x800 grid against A* from scratch.
     Plan {
         #[arg(long)]
@@ -23,6 +29,7 @@ enum Bench {
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
+        Bench::Mppi { json } => mppi::run(json),
         Bench::Plan { json } => plan::run(json),
     }
 }
