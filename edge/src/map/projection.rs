@@ -2,7 +2,7 @@
 //! pose and optional hazard masks into per-cell observations of one frame (obstacle
 //! hits, ray endpoints for clearing, hazard cells), reusing its buffers between frames.
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Isometry3;
 
 use super::config::ProjectionConfig;
 use super::error::MapError;
@@ -194,7 +194,7 @@ pub struct FrameObservation {
 #[derive(Debug, Default)]
 pub struct Projector {
     depth_m: Vec<f32>,
-    col_ray: Vec<f32>,
+    col_ray: Vec<f64>,
     /// Per-cell frame stamps for de-duplication (hits, ends, hazards).
     stamp_hit: Vec<u32>,
     stamp_end: Vec<u32>,
@@ -259,18 +259,14 @@ impl Projector {
         let t = iso.translation.vector;
         let (sx, sy) = grid.world_to_cell_f(t.x, t.y);
         out.sensor_cell = (sx, sy);
-        // Work relative to the grid origin in f32, in cell units for x and y.
+        // Work relative to the grid origin, in cell units for x and y.
         let inv_res = 1.0 / grid.resolution;
-        let col = |c: usize| Vector3::new(r[(0, c)], r[(1, c)], r[(2, c)]);
-        let (c0, c1, c2) = (col(0), col(1), col(2));
-        let scale_xy = |v: Vector3<f64>| [(v.x * inv_res) as f32, (v.y * inv_res) as f32, v.z as f32];
-        let rc0 = scale_xy(c0);
-        let rc1 = scale_xy(c1);
-        let rc2 = scale_xy(c2);
-        let origin = [sx as f32, sy as f32, t.z as f32];
+        let col = |c: usize| [r[(0, c)] * inv_res, r[(1, c)] * inv_res, r[(2, c)]];
+        let (rc0, rc1, rc2) = (col(0), col(1), col(2));
+        let origin = [sx, sy, t.z];
         let intr = frame.intrinsics;
         self.col_ray.clear();
-        self.col_ray.extend((0..w).map(|u| ((u as f64 - intr.cx) / intr.fx) as f32));
+        self.col_ray.extend((0..w).map(|u| (u as f64 - intr.cx) / intr.fx));
 
         let stride = config.pixel_stride.max(1);
         let min_d = config.min_depth_m as f32;
@@ -284,7 +280,7 @@ impl Projector {
         let depth = &self.depth_m;
 
         for v in (0..h).step_by(stride) {
-            let b = ((v as f64 - intr.cy) / intr.fy) as f32;
+            let b = (v as f64 - intr.cy) / intr.fy;
             // Direction for u: rc0 * a_u + rc1 * b + rc2.
             let row_dir = [rc1[0] * b + rc2[0], rc1[1] * b + rc2[1], rc1[2] * b + rc2[2]];
             let row = &depth[v * w..(v + 1) * w];
@@ -310,9 +306,10 @@ impl Projector {
                 }
                 out.valid_pixels += 1;
                 let a = self.col_ray[u];
-                let px = origin[0] + z * (rc0[0] * a + row_dir[0]);
-                let py = origin[1] + z * (rc0[1] * a + row_dir[1]);
-                let pz = origin[2] + z * (rc0[2] * a + row_dir[2]);
+                let zf = f64::from(z);
+                let px = origin[0] + zf * (rc0[0] * a + row_dir[0]);
+                let py = origin[1] + zf * (rc0[1] * a + row_dir[1]);
+                let pz = (origin[2] + zf * (rc0[2] * a + row_dir[2])) as f32;
                 let (cx, cy) = (px.floor() as i64, py.floor() as i64);
                 if cx < 0 || cy < 0 || cx >= gw || cy >= gh {
                     out.out_of_grid_points += 1;

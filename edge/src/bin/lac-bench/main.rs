@@ -3,8 +3,10 @@
 
 use clap::{Parser, Subcommand};
 
+mod map;
 mod mppi;
 mod plan;
+mod reference_map;
 
 #[derive(Debug, Parser)]
 #[command(name = "lac-bench", about = "Measured figures for the LaC edge")]
@@ -15,6 +17,14 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Bench {
+    /// Map engine against the reference algorithm (grid cases and a 640x480 frame case).
+    Map {
+        #[arg(long)]
+        json: bool,
+        /// Fewer frames per case.
+        #[arg(long)]
+        quick: bool,
+    },
     /// One MPPI control iteration (2000 x 56) on a 200x200 cost grid, one thread and all.
     Mppi {
         #[arg(long)]
@@ -29,6 +39,7 @@ enum Bench {
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
+        Bench::Map { json, quick } => map::run(json, quick),
         Bench::Mppi { json } => mppi::run(json),
         Bench::Plan { json } => plan::run(json),
     }
