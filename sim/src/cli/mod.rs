@@ -1,0 +1,44 @@
+//! Command line of `lac-sim`: one subcommand per file.
+
+mod render;
+mod render_bench;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Debug, Parser)]
+#[command(name = "lac-sim", version, about = "LaC simulator")]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Render one camera frame of a scenario at a time and write PNGs to a directory.
+    Render(render::RenderArgs),
+    /// Measure render times along a route.
+    RenderBench(render_bench::BenchArgs),
+}
+
+impl Cli {
+    pub fn run(self) -> anyhow::Result<()> {
+        match self.command {
+            Command::Render(a) => render::run(a),
+            Command::RenderBench(a) => render_bench::run(a),
+        }
+    }
+}
+
+/// Parses "x,y,yaw_deg".
+pub fn parse_pose(s: &str) -> Result<lac_sim::Pose2, String> {
+    let parts: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().map_err(|e| format!("{p:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    match parts.as_slice() {
+        [x, y, yaw] if parts.iter().all(|v| v.is_finite()) => {
+            Ok(lac_sim::Pose2::new(*x, *y, yaw.to_radians()))
+        }
+        _ => Err("expected three finite numbers: x,y,yaw_deg".to_string()),
+    }
+}
