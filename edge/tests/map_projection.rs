@@ -4,7 +4,9 @@
 
 use std::collections::BTreeMap;
 
-use lac_edge::map::export::{occupancy_value, read_npy_f32, to_nav2_costs, write_map_server, write_npy};
+use lac_edge::map::export::{
+    occupancy_value, read_npy_f32, to_nav2_costs, write_map_server, write_npy,
+};
 use lac_edge::map::{
     Anxiety, CostMapEngine, DepthFrame, DepthPixels, ForgettingPolicy, GridGeometry, HazardMasks,
     MapConfig, MapError, MaskedHazard, PinholeIntrinsics, PriorMap,
@@ -20,11 +22,16 @@ fn intrinsics() -> PinholeIntrinsics {
 
 /// Camera at `pos` with yaw and downward pitch (radians), optical frame z forward.
 fn camera(pos: [f64; 3], yaw: f64, pitch_down: f64) -> Isometry3<f64> {
-    let f = Vector3::new(yaw.cos() * pitch_down.cos(), yaw.sin() * pitch_down.cos(), -pitch_down.sin());
+    let f =
+        Vector3::new(yaw.cos() * pitch_down.cos(), yaw.sin() * pitch_down.cos(), -pitch_down.sin());
     let r = Vector3::new(yaw.sin(), -yaw.cos(), 0.0);
-    let up = Vector3::new(yaw.cos() * pitch_down.sin(), yaw.sin() * pitch_down.sin(), pitch_down.cos());
+    let up =
+        Vector3::new(yaw.cos() * pitch_down.sin(), yaw.sin() * pitch_down.sin(), pitch_down.cos());
     let rot = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[r, -up, f]));
-    Isometry3::from_parts(Translation3::new(pos[0], pos[1], pos[2]), UnitQuaternion::from_rotation_matrix(&rot))
+    Isometry3::from_parts(
+        Translation3::new(pos[0], pos[1], pos[2]),
+        UnitQuaternion::from_rotation_matrix(&rot),
+    )
 }
 
 #[derive(Clone, Copy)]
@@ -83,7 +90,13 @@ fn render(cam: &Isometry3<f64>, boxes: &[Box3], max_range: f64) -> (Vec<f32>, Ve
 }
 
 fn frame<'a>(depth: &'a [f32], cam: Isometry3<f64>) -> DepthFrame<'a> {
-    DepthFrame { width: W, height: H, intrinsics: intrinsics(), depth: DepthPixels::F32(depth), camera_to_world: cam }
+    DepthFrame {
+        width: W,
+        height: H,
+        intrinsics: intrinsics(),
+        depth: DepthPixels::F32(depth),
+        camera_to_world: cam,
+    }
 }
 
 fn engine(config: MapConfig) -> CostMapEngine {
@@ -93,7 +106,10 @@ fn engine(config: MapConfig) -> CostMapEngine {
 
 fn occupied_cells(e: &CostMapEngine) -> Vec<(usize, usize)> {
     let g = e.geometry();
-    (0..g.len()).filter(|&i| e.obstacle().is_occupied(i)).map(|i| (i % g.width, i / g.width)).collect()
+    (0..g.len())
+        .filter(|&i| e.obstacle().is_occupied(i))
+        .map(|i| (i % g.width, i / g.width))
+        .collect()
 }
 
 #[test]
@@ -113,7 +129,10 @@ fn a_wall_lands_in_its_column_and_the_floor_before_it_is_cleared() {
     // Its lateral extent is the field of view at 2.025 m: |y| <= 2.025 * cx / fx.
     let half = 2.025 * intrinsics().cx / intrinsics().fx;
     let ys: Vec<usize> = occ.iter().map(|&(_, y)| y).collect();
-    let (lo, hi) = (g.world_to_cell(2.03, -half + 1e-6).unwrap().1, g.world_to_cell(2.03, half - 1e-6).unwrap().1);
+    let (lo, hi) = (
+        g.world_to_cell(2.03, -half + 1e-6).unwrap().1,
+        g.world_to_cell(2.03, half - 1e-6).unwrap().1,
+    );
     assert_eq!(*ys.iter().min().unwrap(), lo);
     assert_eq!(*ys.iter().max().unwrap(), hi);
     assert_eq!(ys.len(), hi - lo + 1, "contiguous");
@@ -188,8 +207,10 @@ fn depth_edges_are_dropped_unless_the_filter_is_off() {
 
 /// Masks marking every pixel of box 1 with the given hazards.
 fn box_masks(which: &[u8], hazards: &[MaskedHazard]) -> HazardMasks {
-    let masks: Vec<Vec<u8>> = hazards.iter().map(|_| which.iter().map(|&b| u8::from(b == 1)).collect()).collect();
-    let pairs: Vec<(MaskedHazard, &[u8])> = hazards.iter().copied().zip(masks.iter().map(|m| m.as_slice())).collect();
+    let masks: Vec<Vec<u8>> =
+        hazards.iter().map(|_| which.iter().map(|&b| u8::from(b == 1)).collect()).collect();
+    let pairs: Vec<(MaskedHazard, &[u8])> =
+        hazards.iter().copied().zip(masks.iter().map(|m| m.as_slice())).collect();
     HazardMasks::merge(W, H, &pairs).unwrap()
 }
 
@@ -208,7 +229,8 @@ fn temporal_filter_accepts_three_of_the_last_six_frames() {
     let label = e.labels_mut().intern("chair with a seated person");
     let masks = box_masks(&which, &[MaskedHazard { label_id: label, anxiety: Anxiety::Level(3) }]);
     let seen = |e: &mut CostMapEngine, yes: bool| {
-        e.integrate_frame(&frame(if yes { &depth } else { &empty }, cam), yes.then_some(&masks)).unwrap();
+        e.integrate_frame(&frame(if yes { &depth } else { &empty }, cam), yes.then_some(&masks))
+            .unwrap();
         e.hazard().count()
     };
     // Seen, seen, gap of five frames, seen: never 3 within 6 frames.
@@ -236,7 +258,10 @@ fn overlapping_masks_keep_the_highest_anxiety_and_its_label() {
     let b = e.labels_mut().intern("person");
     let masks = box_masks(
         &which,
-        &[MaskedHazard { label_id: a, anxiety: Anxiety::Level(2) }, MaskedHazard { label_id: b, anxiety: Anxiety::Level(3) }],
+        &[
+            MaskedHazard { label_id: a, anxiety: Anxiety::Level(2) },
+            MaskedHazard { label_id: b, anxiety: Anxiety::Level(3) },
+        ],
     );
     for _ in 0..3 {
         e.integrate_frame(&frame(&depth, cam), Some(&masks)).unwrap();
@@ -274,7 +299,8 @@ fn forgetting_removes_hazards_in_view_but_no_longer_seen_only_when_enabled() {
         config.hazard.forgetting = policy;
         let mut e = engine(config);
         let label = e.labels_mut().intern("chair");
-        let masks = box_masks(&which, &[MaskedHazard { label_id: label, anxiety: Anxiety::Level(2) }]);
+        let masks =
+            box_masks(&which, &[MaskedHazard { label_id: label, anxiety: Anxiety::Level(2) }]);
         for _ in 0..3 {
             e.integrate_frame(&frame(&depth, cam), Some(&masks)).unwrap();
         }
@@ -303,14 +329,25 @@ fn bad_inputs_are_rejected_with_the_field_named() {
     f.camera_to_world.translation.vector.x = f64::NAN;
     assert!(err(e.integrate_frame(&f, None)).contains("camera_to_world"));
     let u16s = vec![1000u16; W * H];
-    let f = DepthFrame { depth: DepthPixels::U16 { values: &u16s, metres_per_unit: -1.0 }, ..frame(&depth, cam) };
+    let f = DepthFrame {
+        depth: DepthPixels::U16 { values: &u16s, metres_per_unit: -1.0 },
+        ..frame(&depth, cam)
+    };
     assert!(err(e.integrate_frame(&f, None)).contains("metres_per_unit"));
     let wrong = HazardMasks { width: 3, height: 3, pixel_hazard: vec![0; 9], hazards: vec![] };
     assert!(err(e.integrate_frame(&frame(&depth, cam), Some(&wrong))).contains("masks"));
-    let dangling = HazardMasks { width: W, height: H, pixel_hazard: vec![2; W * H], hazards: vec![] };
+    let dangling =
+        HazardMasks { width: W, height: H, pixel_hazard: vec![2; W * H], hazards: vec![] };
     assert!(err(e.integrate_frame(&frame(&depth, cam), Some(&dangling))).contains("pixel_hazard"));
     assert!(Anxiety::scored(4).is_err());
-    assert!(HazardMasks::merge(W, H, &[(MaskedHazard { label_id: 0, anxiety: Anxiety::Level(0) }, &vec![1u8; W * H])]).is_err());
+    assert!(
+        HazardMasks::merge(
+            W,
+            H,
+            &[(MaskedHazard { label_id: 0, anxiety: Anxiety::Level(0) }, &vec![1u8; W * H])]
+        )
+        .is_err()
+    );
     // NaN, infinite, negative and zero depth are no returns, not errors.
     let mut junk = vec![f32::NAN; W * H];
     junk[5] = f32::INFINITY;
@@ -331,7 +368,10 @@ fn u16_millimetre_depth_matches_f32_metres() {
     let mut a = engine(MapConfig::default());
     let mut b = engine(MapConfig::default());
     a.integrate_frame(&frame(&rounded, cam), None).unwrap();
-    let f = DepthFrame { depth: DepthPixels::U16 { values: &mm, metres_per_unit: 0.001 }, ..frame(&depth, cam) };
+    let f = DepthFrame {
+        depth: DepthPixels::U16 { values: &mm, metres_per_unit: 0.001 },
+        ..frame(&depth, cam)
+    };
     b.integrate_frame(&f, None).unwrap();
     assert_eq!(occupied_cells(&a), occupied_cells(&b));
     assert!(!occupied_cells(&a).is_empty());
@@ -366,7 +406,14 @@ fn prior_map_round_trips_through_map_server_files() {
     }
     cost[geometry.index(2, 2)] = 0.4;
     let unknown = geometry.index(39, 29);
-    let yaml = write_map_server(dir.path().join("room"), &cost, |i| i != unknown, &geometry, &BTreeMap::new()).unwrap();
+    let yaml = write_map_server(
+        dir.path().join("room"),
+        &cost,
+        |i| i != unknown,
+        &geometry,
+        &BTreeMap::new(),
+    )
+    .unwrap();
     let prior = PriorMap::load(&yaml).unwrap();
     assert_eq!((prior.width, prior.height), (40, 30));
     for y in 0..30 {

@@ -76,8 +76,11 @@ fn method_strategy() -> impl Strategy<Value = SigmaMethod> {
         (0.02f64..0.4, 0.02f64..0.4, 0.02f64..0.4)
             .prop_map(|(a, b, c)| SigmaMethod::Fixed { sigmas_m: [a, b, c] }),
         Just(SigmaMethod::Fixed { sigmas_m: [0.15, 0.20, 0.25] }),
-        (0.02f64..0.3, 0.05f64..2.5)
-            .prop_map(|(k, t)| SigmaMethod::WeberFechner { sigma_k_m: k, temperature: t, floor_m: 0.01 }),
+        (0.02f64..0.3, 0.05f64..2.5).prop_map(|(k, t)| SigmaMethod::WeberFechner {
+            sigma_k_m: k,
+            temperature: t,
+            floor_m: 0.01
+        }),
     ]
 }
 

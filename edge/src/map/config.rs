@@ -195,7 +195,11 @@ pub struct GaussianConfig {
 
 impl Default for GaussianConfig {
     fn default() -> Self {
-        Self { sigma: SigmaMethod::default(), truncation_sigmas: 3.0, algorithm: Default::default() }
+        Self {
+            sigma: SigmaMethod::default(),
+            truncation_sigmas: 3.0,
+            algorithm: Default::default(),
+        }
     }
 }
 
@@ -240,7 +244,10 @@ impl MapConfig {
         let bad = |field: &str, reason: String| MapError::Config { field: field.into(), reason };
         positive_finite("map.resolution", self.resolution)?;
         if self.width == 0 || self.height == 0 || self.width > 20_000 || self.height > 20_000 {
-            return Err(bad("map.width/height", format!("{}x{} out of 1..20000", self.width, self.height)));
+            return Err(bad(
+                "map.width/height",
+                format!("{}x{} out of 1..20000", self.width, self.height),
+            ));
         }
         if !(self.recenter_distance_m.is_finite() && self.recenter_distance_m >= 0.0) {
             return Err(bad("map.recenter_distance_m", "must be >= 0".into()));
@@ -292,7 +299,10 @@ impl MapConfig {
             .map(|l| g.sigma_for_level(l + 1) * g.truncation_sigmas / self.resolution)
             .fold(0.0, f64::max);
         if max_radius_cells > 500.0 {
-            return Err(bad("map.gaussian", format!("kernel radius {max_radius_cells:.0} cells > 500")));
+            return Err(bad(
+                "map.gaussian",
+                format!("kernel radius {max_radius_cells:.0} cells > 500"),
+            ));
         }
         positive_finite("map.experience.truncation_sigmas", self.experience.truncation_sigmas)?;
         Ok(())

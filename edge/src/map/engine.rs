@@ -53,7 +53,8 @@ impl CostMapEngine {
     /// A window of `config.width x config.height` cells centred on world `(cx, cy)`.
     pub fn new(config: MapConfig, cx: f64, cy: f64) -> Result<Self, MapError> {
         config.validate()?;
-        let geometry = GridGeometry::centered(config.width, config.height, config.resolution, cx, cy);
+        let geometry =
+            GridGeometry::centered(config.width, config.height, config.resolution, cx, cy);
         let prior = match &config.obstacle.prior_map_yaml {
             Some(path) => Some(PriorMap::load(path)?),
             None => None,
@@ -211,10 +212,15 @@ impl CostMapEngine {
     }
 
     /// Recomputes hazard cost around `hazard_changed` and fuses the affected region.
-    fn refresh(&mut self, hazard_changed: CellRect, other_changed: CellRect) -> (PropagationStats, CellRect) {
+    fn refresh(
+        &mut self,
+        hazard_changed: CellRect,
+        other_changed: CellRect,
+    ) -> (PropagationStats, CellRect) {
         let (w, h) = (self.geometry.width, self.geometry.height);
         let cost_region = hazard_changed.expand(self.propagator.max_radius(), w, h);
-        let stats = self.propagator.update(self.hazard.level(), w, h, cost_region, &mut self.hazard_cost);
+        let stats =
+            self.propagator.update(self.hazard.level(), w, h, cost_region, &mut self.hazard_cost);
         let fuse_region = cost_region.union(&other_changed);
         self.fuse(fuse_region);
         (stats, fuse_region)
@@ -224,7 +230,12 @@ impl CostMapEngine {
         let w = self.geometry.width;
         for y in rect.y0..rect.y1 {
             for i in y * w + rect.x0..y * w + rect.x1 {
-                let v = self.obstacle.cost(i).max(self.hazard_cost[i]).max(self.experience.value[i]).min(1.0);
+                let v = self
+                    .obstacle
+                    .cost(i)
+                    .max(self.hazard_cost[i])
+                    .max(self.experience.value[i])
+                    .min(1.0);
                 if v != self.fused[i] {
                     self.fused[i] = v;
                     if !self.change_pending[i] {
@@ -263,7 +274,10 @@ impl CostMapEngine {
 
     /// Sets hazard cells directly: `(cell index, level, label id)`; level 0 with
     /// `NO_LABEL` removes a cell. Used to restore snapshots, by tests and benchmarks.
-    pub fn set_hazard_cells(&mut self, cells: &[(usize, u8, u16)]) -> Result<UpdateSummary, MapError> {
+    pub fn set_hazard_cells(
+        &mut self,
+        cells: &[(usize, u8, u16)],
+    ) -> Result<UpdateSummary, MapError> {
         let n = self.geometry.len();
         let mut changed = CellRect::default();
         let w = self.geometry.width;
@@ -278,7 +292,12 @@ impl CostMapEngine {
             changed.include(c % w, c / w);
         }
         let (propagation, fused_region) = self.refresh(changed, CellRect::default());
-        Ok(UpdateSummary { hazard_changed: changed, fused_region, propagation, ..Default::default() })
+        Ok(UpdateSummary {
+            hazard_changed: changed,
+            fused_region,
+            propagation,
+            ..Default::default()
+        })
     }
 
     /// Recomputes the whole map from the layers (what the reference does every frame).
@@ -438,7 +457,8 @@ fn shift_grid<T: Copy>(data: &mut [T], w: usize, h: usize, dx: i64, dy: i64, fil
         data.fill(fill);
         return;
     }
-    let rows: Box<dyn Iterator<Item = i64>> = if dy > 0 { Box::new(0..hi) } else { Box::new((0..hi).rev()) };
+    let rows: Box<dyn Iterator<Item = i64>> =
+        if dy > 0 { Box::new(0..hi) } else { Box::new((0..hi).rev()) };
     let (x_lo, x_hi) = ((-dx).max(0), (wi - dx).min(wi));
     for y in rows {
         let src_y = y + dy;
@@ -449,7 +469,10 @@ fn shift_grid<T: Copy>(data: &mut [T], w: usize, h: usize, dx: i64, dy: i64, fil
         }
         let src = (src_y * wi) as usize;
         let n = (x_hi - x_lo) as usize;
-        data.copy_within(src + (x_lo + dx) as usize..src + (x_lo + dx) as usize + n, dst + x_lo as usize);
+        data.copy_within(
+            src + (x_lo + dx) as usize..src + (x_lo + dx) as usize + n,
+            dst + x_lo as usize,
+        );
         data[dst..dst + x_lo as usize].fill(fill);
         data[dst + x_hi as usize..dst + w].fill(fill);
     }
@@ -475,7 +498,11 @@ mod tests {
                         } else {
                             -1
                         };
-                        assert_eq!(new[(y * w as i64 + x) as usize], expect, "dx {dx} dy {dy} at {x},{y}");
+                        assert_eq!(
+                            new[(y * w as i64 + x) as usize],
+                            expect,
+                            "dx {dx} dy {dy} at {x},{y}"
+                        );
                     }
                 }
             }

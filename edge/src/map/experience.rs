@@ -28,7 +28,14 @@ impl EventGaussian {
     }
 
     /// Gaussian stretched along `heading` (radians): `sigma_along` there, `sigma_across` normal.
-    pub fn oriented(x: f64, y: f64, heading: f64, sigma_along: f64, sigma_across: f64, peak: f64) -> Self {
+    pub fn oriented(
+        x: f64,
+        y: f64,
+        heading: f64,
+        sigma_along: f64,
+        sigma_across: f64,
+        peak: f64,
+    ) -> Self {
         let (s, c) = heading.sin_cos();
         let (a, b) = (sigma_along * sigma_along, sigma_across * sigma_across);
         Self {
@@ -60,7 +67,8 @@ impl EventGaussian {
     pub fn value_at(&self, px: f64, py: f64, k: f64) -> f64 {
         let det = self.cov_xx * self.cov_yy - self.cov_xy * self.cov_xy;
         let (dx, dy) = (px - self.x, py - self.y);
-        let m2 = (self.cov_yy * dx * dx - 2.0 * self.cov_xy * dx * dy + self.cov_xx * dy * dy) / det;
+        let m2 =
+            (self.cov_yy * dx * dx - 2.0 * self.cov_xy * dx * dy + self.cov_xx * dy * dy) / det;
         if m2 > k * k * (1.0 + 1e-9) { 0.0 } else { self.peak * (-0.5 * m2).exp() }
     }
 
@@ -124,7 +132,12 @@ impl ExperienceLayer {
         let events = std::mem::take(&mut self.events);
         for e in &events {
             let b = e.bounds(grid, self.truncation);
-            let clipped = CellRect::new(b.x0.max(rect.x0), b.y0.max(rect.y0), b.x1.min(rect.x1), b.y1.min(rect.y1));
+            let clipped = CellRect::new(
+                b.x0.max(rect.x0),
+                b.y0.max(rect.y0),
+                b.x1.min(rect.x1),
+                b.y1.min(rect.y1),
+            );
             if !clipped.is_empty() {
                 self.rasterize_one(grid, e, clipped);
             }

@@ -44,7 +44,16 @@ pub fn to_nav2_costs(
     let mut inscribed = vec![FAR; w * h];
     if reach > 0.0 {
         let cap2 = (reach * reach * (1.0 + 1e-9)).floor() as u64;
-        DistanceTransform::default().compute(w, h, |x, y| cost[y * w + x] >= 1.0, (0, 0), w, h, cap2, &mut inscribed);
+        DistanceTransform::default().compute(
+            w,
+            h,
+            |x, y| cost[y * w + x] >= 1.0,
+            (0, 0),
+            w,
+            h,
+            cap2,
+            &mut inscribed,
+        );
     }
     cost.iter()
         .enumerate()
@@ -65,7 +74,11 @@ pub fn to_nav2_costs(
 }
 
 /// Writes a `height x width` float32 `.npy` array (`a[y, x]`, row 0 at the origin's y).
-pub fn write_npy(path: impl AsRef<Path>, data: &[f32], grid: &GridGeometry) -> Result<(), MapError> {
+pub fn write_npy(
+    path: impl AsRef<Path>,
+    data: &[f32],
+    grid: &GridGeometry,
+) -> Result<(), MapError> {
     let path = path.as_ref();
     let array = ndarray::Array2::from_shape_vec((grid.height, grid.width), data.to_vec())
         .map_err(|e| MapError::file(path, e))?;
@@ -116,12 +129,16 @@ pub fn write_map_server(
     let mut file = format!("P5\n{w} {h}\n255\n").into_bytes();
     file.extend_from_slice(&pixels);
     std::fs::write(&pgm_path, file).map_err(|e| MapError::file(&pgm_path, e))?;
-    let image_name = pgm_path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let image_name =
+        pgm_path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let mut yaml = BTreeMap::<String, serde_yaml::Value>::new();
     yaml.insert("image".into(), image_name.into());
     yaml.insert("mode".into(), "scale".into());
     yaml.insert("resolution".into(), grid.resolution.into());
-    yaml.insert("origin".into(), serde_yaml::to_value([grid.origin_x, grid.origin_y, 0.0]).unwrap_or_default());
+    yaml.insert(
+        "origin".into(),
+        serde_yaml::to_value([grid.origin_x, grid.origin_y, 0.0]).unwrap_or_default(),
+    );
     yaml.insert("negate".into(), 0.into());
     yaml.insert("occupied_thresh".into(), 0.65.into());
     yaml.insert("free_thresh".into(), 0.196.into());

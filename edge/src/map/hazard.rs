@@ -126,7 +126,8 @@ impl HazardLayer {
             self.frame = 1;
         }
         let frame = self.frame;
-        let window_mask: u16 = if config.window >= 16 { u16::MAX } else { (1u16 << config.window) - 1 };
+        let window_mask: u16 =
+            if config.window >= 16 { u16::MAX } else { (1u16 << config.window) - 1 };
         let mut changed = CellRect::default();
         for hit in hits {
             let c = hit.cell as usize;

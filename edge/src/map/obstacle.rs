@@ -74,7 +74,8 @@ impl ObstacleLayer {
         let (sx, sy) = obs.sensor_cell;
         let width = grid.width;
         for &end in &obs.ray_ends {
-            let (ex, ey) = ((end as usize % width) as f64 + 0.5, (end as usize / width) as f64 + 0.5);
+            let (ex, ey) =
+                ((end as usize % width) as f64 + 0.5, (end as usize / width) as f64 + 0.5);
             walk_ray(grid, (sx, sy), (ex, ey), |cell| {
                 if cell == end as usize {
                     return;
@@ -98,7 +99,14 @@ impl ObstacleLayer {
         changed
     }
 
-    fn observe(&mut self, config: &ObstacleConfig, cell: usize, delta: f32, width: usize, changed: &mut CellRect) {
+    fn observe(
+        &mut self,
+        config: &ObstacleConfig,
+        cell: usize,
+        delta: f32,
+        width: usize,
+        changed: &mut CellRect,
+    ) {
         let lo = (self.log_odds[cell] + delta).clamp(config.min_log_odds, config.max_log_odds);
         self.log_odds[cell] = lo;
         self.observed[cell] = true;
@@ -112,7 +120,12 @@ impl ObstacleLayer {
 
 /// Visits every cell a segment crosses, from the start cell to the end cell inclusive
 /// (Amanatides-Woo traversal in continuous cell coordinates), skipping cells outside.
-pub fn walk_ray(grid: &GridGeometry, from: (f64, f64), to: (f64, f64), mut visit: impl FnMut(usize)) {
+pub fn walk_ray(
+    grid: &GridGeometry,
+    from: (f64, f64),
+    to: (f64, f64),
+    mut visit: impl FnMut(usize),
+) {
     let (w, h) = (grid.width as i64, grid.height as i64);
     let (mut x, mut y) = (from.0.floor() as i64, from.1.floor() as i64);
     let (tx, ty) = (to.0.floor() as i64, to.1.floor() as i64);
@@ -157,7 +170,8 @@ mod tests {
         ] {
             let mut cells = vec![];
             walk_ray(&g, from, to, |c| cells.push(c));
-            let xy: Vec<(i64, i64)> = cells.iter().map(|&c| ((c % 50) as i64, (c / 50) as i64)).collect();
+            let xy: Vec<(i64, i64)> =
+                cells.iter().map(|&c| ((c % 50) as i64, (c / 50) as i64)).collect();
             assert_eq!(xy[0], (from.0 as i64, from.1 as i64));
             assert_eq!(*xy.last().unwrap(), (to.0 as i64, to.1 as i64));
             for pair in xy.windows(2) {

@@ -55,7 +55,10 @@ impl PriorMap {
         let meta: MapServerYaml =
             serde_yaml::from_str(&text).map_err(|e| MapError::file(yaml_path, e))?;
         if !(meta.resolution.is_finite() && meta.resolution > 0.0) {
-            return Err(MapError::file(yaml_path, format!("resolution {} must be > 0", meta.resolution)));
+            return Err(MapError::file(
+                yaml_path,
+                format!("resolution {} must be > 0", meta.resolution),
+            ));
         }
         if !meta.origin.iter().all(|v| v.is_finite()) {
             return Err(MapError::file(yaml_path, "origin is not finite"));
@@ -70,7 +73,8 @@ impl PriorMap {
             let p = PathBuf::from(&meta.image);
             if p.is_absolute() { p } else { yaml_path.parent().unwrap_or(Path::new(".")).join(p) }
         };
-        let reader = image::ImageReader::open(&image_path).map_err(|e| MapError::file(&image_path, e))?;
+        let reader =
+            image::ImageReader::open(&image_path).map_err(|e| MapError::file(&image_path, e))?;
         let reader = reader.with_guessed_format().map_err(|e| MapError::file(&image_path, e))?;
         let (iw, ih) = reader.into_dimensions().map_err(|e| MapError::file(&image_path, e))?;
         if iw == 0 || ih == 0 || iw > MAX_PRIOR_SIDE || ih > MAX_PRIOR_SIDE {
@@ -87,8 +91,9 @@ impl PriorMap {
         for (px, py, pixel) in img.enumerate_pixels() {
             let value = pixel.0[0];
             let y = h - 1 - py as usize;
-            cells[y * w + px as usize] = classify(value, &meta)
-                .ok_or_else(|| MapError::file(yaml_path, format!("unknown mode `{}`", meta.mode)))?;
+            cells[y * w + px as usize] = classify(value, &meta).ok_or_else(|| {
+                MapError::file(yaml_path, format!("unknown mode `{}`", meta.mode))
+            })?;
         }
         Ok(Self { width: w, height: h, resolution: meta.resolution, origin: meta.origin, cells })
     }
@@ -111,7 +116,11 @@ impl PriorMap {
 }
 
 fn classify(value: u8, meta: &MapServerYaml) -> Option<u8> {
-    let p = if meta.negate != 0 { f64::from(value) / 255.0 } else { (255.0 - f64::from(value)) / 255.0 };
+    let p = if meta.negate != 0 {
+        f64::from(value) / 255.0
+    } else {
+        (255.0 - f64::from(value)) / 255.0
+    };
     match meta.mode.as_str() {
         "trinary" | "scale" => Some(if p > meta.occupied_thresh {
             PRIOR_OCCUPIED

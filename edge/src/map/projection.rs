@@ -120,8 +120,7 @@ impl HazardMasks {
             for (slot, &m) in out.pixel_hazard.iter_mut().zip(mask.iter()) {
                 if m != 0 {
                     let current = *slot;
-                    if current == 0
-                        || rank(out.hazards[usize::from(current) - 1].anxiety) < my_rank
+                    if current == 0 || rank(out.hazards[usize::from(current) - 1].anxiety) < my_rank
                     {
                         *slot = index;
                     }
@@ -273,10 +272,11 @@ impl Projector {
         let obs_max = config.obstacle_max_depth_m as f32;
         let haz_max = config.hazard_max_depth_m as f32;
         let max_d = obs_max.max(haz_max);
-        let (ob_lo, ob_hi) = (config.obstacle_min_height_m as f32, config.obstacle_max_height_m as f32);
+        let (ob_lo, ob_hi) =
+            (config.obstacle_min_height_m as f32, config.obstacle_max_height_m as f32);
         let (hz_lo, hz_hi) = (config.hazard_min_height_m as f32, config.hazard_max_height_m as f32);
         let edge = config.depth_edge_filter.map(|e| (e.edge_abs_m as f32, e.edge_rel as f32));
-        let (gw, gh) = (grid.width as i64, grid.height as i64);
+        let (gw, gh) = (grid.width as f64, grid.height as f64);
         let depth = &self.depth_m;
 
         for v in (0..h).step_by(stride) {
@@ -310,12 +310,12 @@ impl Projector {
                 let px = origin[0] + zf * (rc0[0] * a + row_dir[0]);
                 let py = origin[1] + zf * (rc0[1] * a + row_dir[1]);
                 let pz = (origin[2] + zf * (rc0[2] * a + row_dir[2])) as f32;
-                let (cx, cy) = (px.floor() as i64, py.floor() as i64);
-                if cx < 0 || cy < 0 || cx >= gw || cy >= gh {
+                // Truncation equals floor for the non-negative coordinates kept here.
+                if !(px >= 0.0 && py >= 0.0 && px < gw && py < gh) {
                     out.out_of_grid_points += 1;
                     continue;
                 }
-                let cell = (cy * gw + cx) as usize;
+                let cell = py as usize * grid.width + px as usize;
                 if z <= obs_max {
                     if self.stamp_end[cell] != stamp {
                         self.stamp_end[cell] = stamp;
@@ -356,10 +356,13 @@ impl Projector {
         self.depth_m.clear();
         match frame.depth {
             DepthPixels::U16 { values, metres_per_unit } => {
-                self.depth_m.extend(values.iter().map(|&d| if d == 0 { 0.0 } else { d as f32 * metres_per_unit }));
+                self.depth_m.extend(
+                    values.iter().map(|&d| if d == 0 { 0.0 } else { d as f32 * metres_per_unit }),
+                );
             }
             DepthPixels::F32(values) => {
-                self.depth_m.extend(values.iter().map(|&d| if d.is_finite() && d > 0.0 { d } else { 0.0 }));
+                self.depth_m
+                    .extend(values.iter().map(|&d| if d.is_finite() && d > 0.0 { d } else { 0.0 }));
             }
         }
     }
@@ -394,7 +397,10 @@ pub fn validate_frame(frame: &DepthFrame<'_>) -> Result<(), MapError> {
     }
     for (name, v) in [("cx", k.cx), ("cy", k.cy)] {
         if !v.is_finite() {
-            return Err(MapError::input(format!("intrinsics.{name}"), format!("{v} is not finite")));
+            return Err(MapError::input(
+                format!("intrinsics.{name}"),
+                format!("{v} is not finite"),
+            ));
         }
     }
     let t = frame.camera_to_world.translation.vector;

@@ -78,7 +78,9 @@ const EDT_CELL_COST: usize = 6;
 
 impl Propagator {
     pub fn new(config: &GaussianConfig, resolution: f64) -> Self {
-        let k = |l: u8| LevelKernel::new(l, config.sigma_for_level(l), config.truncation_sigmas, resolution);
+        let k = |l: u8| {
+            LevelKernel::new(l, config.sigma_for_level(l), config.truncation_sigmas, resolution)
+        };
         Self {
             kernels: [k(1), k(2), k(3)],
             algorithm: config.algorithm,
@@ -178,7 +180,14 @@ impl Propagator {
         }
     }
 
-    fn transform(&mut self, levels: &[u8], width: usize, src: CellRect, dirty: CellRect, counts: [usize; 3]) {
+    fn transform(
+        &mut self,
+        levels: &[u8],
+        width: usize,
+        src: CellRect,
+        dirty: CellRect,
+        counts: [usize; 3],
+    ) {
         let (dw, dh) = (dirty.width(), dirty.height());
         self.d2.clear();
         self.d2.resize(dw * dh, FAR);

@@ -24,6 +24,9 @@ enum Bench {
         /// Fewer frames per case.
         #[arg(long)]
         quick: bool,
+        /// Run only the cases whose name starts with this (e.g. `frame`, `grid-uniform-0.02-800`).
+        #[arg(long)]
+        case: Option<String>,
     },
     /// One MPPI control iteration (2000 x 56) on a 200x200 cost grid, one thread and all.
     Mppi {
@@ -39,7 +42,7 @@ enum Bench {
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
-        Bench::Map { json, quick } => map::run(json, quick),
+        Bench::Map { json, quick, case } => map::run(json, quick, case.as_deref()),
         Bench::Mppi { json } => mppi::run(json),
         Bench::Plan { json } => plan::run(json),
     }

@@ -27,7 +27,14 @@ fn ms(start: Instant) -> f64 {
 }
 
 /// Draws a hazard level 1..3 for cell `(x, y)` under the case's distribution.
-fn draw_level(rng: &mut SmallRng, fraction: f64, clustered: bool, x: usize, y: usize, blobs: &[(f64, f64, f64)]) -> u8 {
+fn draw_level(
+    rng: &mut SmallRng,
+    fraction: f64,
+    clustered: bool,
+    x: usize,
+    y: usize,
+    blobs: &[(f64, f64, f64)],
+) -> u8 {
     let inside = if clustered {
         blobs.iter().any(|&(bx, by, r)| (x as f64 - bx).hypot(y as f64 - by) <= r)
     } else {
@@ -39,8 +46,11 @@ fn draw_level(rng: &mut SmallRng, fraction: f64, clustered: bool, x: usize, y: u
 /// Blobs covering about `fraction` of an `n x n` grid.
 fn blobs_for(rng: &mut SmallRng, n: usize, fraction: f64) -> Vec<(f64, f64, f64)> {
     let radius = 6.0;
-    let count = ((fraction * (n * n) as f64) / (std::f64::consts::PI * radius * radius)).ceil() as usize;
-    (0..count.max(1)).map(|_| (rng.random_range(0.0..n as f64), rng.random_range(0.0..n as f64), radius)).collect()
+    let count =
+        ((fraction * (n * n) as f64) / (std::f64::consts::PI * radius * radius)).ceil() as usize;
+    (0..count.max(1))
+        .map(|_| (rng.random_range(0.0..n as f64), rng.random_range(0.0..n as f64), radius))
+        .collect()
 }
 
 struct GridCase {
@@ -106,7 +116,8 @@ fn run_grid_case(case: &GridCase, json_out: bool) -> anyhow::Result<()> {
             }
             let fused = reference.rebuild();
             reference_ms.push(ms(t));
-            let err = fused.iter().zip(ours.fused()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            let err =
+                fused.iter().zip(ours.fused()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
             max_abs_err = max_abs_err.max(err);
         } else {
             // Keep the reference's cells in step for later comparisons.
@@ -120,7 +131,12 @@ fn run_grid_case(case: &GridCase, json_out: bool) -> anyhow::Result<()> {
             }
         }
     }
-    let final_err = reference.rebuild().iter().zip(ours.fused()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    let final_err = reference
+        .rebuild()
+        .iter()
+        .zip(ours.fused())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
     max_abs_err = max_abs_err.max(final_err);
     let ours_med = median(&mut ours_ms);
     let ref_med = median(&mut reference_ms);
@@ -176,7 +192,12 @@ fn camera_pose(x: f64, y: f64, h: f64, yaw: f64, pitch: f64) -> Isometry3<f64> {
 
 /// Room scene for the frame case: floor, a far wall and three upright boxes that are
 /// hazards (levels 1, 2, 3). Returns depth in mm and the per-pixel hazard index.
-fn render_room(cam: &Isometry3<f64>, w: usize, h: usize, k: (f64, f64, f64, f64)) -> (Vec<u16>, Vec<u8>) {
+fn render_room(
+    cam: &Isometry3<f64>,
+    w: usize,
+    h: usize,
+    k: (f64, f64, f64, f64),
+) -> (Vec<u16>, Vec<u8>) {
     let boxes = [
         ([1.2, -0.9, 0.0], [1.6, -0.4, 0.9], 1u8),
         ([1.8, 0.1, 0.0], [2.1, 0.6, 1.1], 2u8),
@@ -188,7 +209,8 @@ fn render_room(cam: &Isometry3<f64>, w: usize, h: usize, k: (f64, f64, f64, f64)
     let mut hazard = vec![0u8; w * h];
     for v in 0..h {
         for u in 0..w {
-            let d = cam.rotation * Vector3::new((u as f64 - k.2) / k.0, (v as f64 - k.3) / k.1, 1.0);
+            let d =
+                cam.rotation * Vector3::new((u as f64 - k.2) / k.0, (v as f64 - k.3) / k.1, 1.0);
             let mut best = if d.z < 0.0 { -o.z / d.z } else { f64::INFINITY };
             let mut id = 0u8;
             for (min, max, level) in &boxes {
@@ -236,7 +258,9 @@ fn run_frame_case(json_out: bool, frames: usize) -> anyhow::Result<()> {
         for y in (by - r).max(0.0) as usize..((by + r) as usize + 1).min(n) {
             for x in (bx - r).max(0.0) as usize..((bx + r) as usize + 1).min(n) {
                 let (wx, wy) = geometry.cell_center(x, y);
-                if (x as f64 - bx).hypot(y as f64 - by) <= r && !(wx > -1.0 && wx < 8.0 && wy.abs() < 5.0) {
+                if (x as f64 - bx).hypot(y as f64 - by) <= r
+                    && !(wx > -1.0 && wx < 8.0 && wy.abs() < 5.0)
+                {
                     memory.push((geometry.index(x, y), 2u8, 0u16));
                     reference.anxiety.insert((x as i32, y as i32), 2);
                 }
@@ -246,8 +270,11 @@ fn run_frame_case(json_out: bool, frames: usize) -> anyhow::Result<()> {
     ours.set_hazard_cells(&memory)?;
     let labels: Vec<u16> =
         ["low box", "mid box", "tall box"].iter().map(|l| ours.labels_mut().intern(l)).collect();
-    let hazards: Vec<MaskedHazard> =
-        labels.iter().enumerate().map(|(i, &l)| MaskedHazard { label_id: l, anxiety: Anxiety::Level(i as u8 + 1) }).collect();
+    let hazards: Vec<MaskedHazard> = labels
+        .iter()
+        .enumerate()
+        .map(|(i, &l)| MaskedHazard { label_id: l, anxiety: Anxiety::Level(i as u8 + 1) })
+        .collect();
     let mut ours_ms = Vec::new();
     let mut reference_ms = Vec::new();
     let mut max_abs_err = 0.0f32;
@@ -257,7 +284,12 @@ fn run_frame_case(json_out: bool, frames: usize) -> anyhow::Result<()> {
         let yaw = 0.15 * (f as f64 * 0.3).sin();
         let cam = camera_pose(x, 0.02 * f as f64, 0.45, yaw, 0.25);
         let (depth, pixel_hazard) = render_room(&cam, w, h, k);
-        let masks = HazardMasks { width: w, height: h, pixel_hazard: pixel_hazard.clone(), hazards: hazards.clone() };
+        let masks = HazardMasks {
+            width: w,
+            height: h,
+            pixel_hazard: pixel_hazard.clone(),
+            hazards: hazards.clone(),
+        };
         let frame = DepthFrame {
             width: w,
             height: h,
@@ -311,9 +343,11 @@ fn run_frame_case(json_out: bool, frames: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Runs every case; `quick` shortens the frame sequences.
-pub fn run(json_out: bool, quick: bool) -> anyhow::Result<()> {
+/// Runs every case (or those whose name starts with `only`); `quick` shortens the
+/// frame sequences.
+pub fn run(json_out: bool, quick: bool, only: Option<&str>) -> anyhow::Result<()> {
     let frames = if quick { 5 } else { 30 };
+    let wanted = |name: &str| only.is_none_or(|p| name.starts_with(p));
     for &n in &[200usize, 800] {
         for &fraction in &[0.005, 0.02, 0.2] {
             for &clustered in &[false, true] {
@@ -323,11 +357,27 @@ pub fn run(json_out: bool, quick: bool) -> anyhow::Result<()> {
                     fraction,
                     clustered,
                     frames,
-                    reference_frames: if heavy { 2 } else if n == 800 { 5 } else { frames.min(10) },
+                    reference_frames: if heavy {
+                        2
+                    } else if n == 800 {
+                        5
+                    } else {
+                        frames.min(10)
+                    },
                 };
-                run_grid_case(&case, json_out)?;
+                let name = format!(
+                    "grid-{}-{}-{n}",
+                    if clustered { "clustered" } else { "uniform" },
+                    fraction
+                );
+                if wanted(&name) {
+                    run_grid_case(&case, json_out)?;
+                }
             }
         }
     }
-    run_frame_case(json_out, if quick { 12 } else { 40 })
+    if wanted("frame") {
+        run_frame_case(json_out, if quick { 12 } else { 40 })?;
+    }
+    Ok(())
 }
