@@ -47,14 +47,19 @@ impl ReferenceMap {
             for dy in -r..=r {
                 for dx in -r..=r {
                     let (tx, ty) = (x + dx, y + dy);
-                    if tx < 0 || ty < 0 || tx >= self.grid.width as i32 || ty >= self.grid.height as i32 {
+                    if tx < 0
+                        || ty < 0
+                        || tx >= self.grid.width as i32
+                        || ty >= self.grid.height as i32
+                    {
                         continue;
                     }
                     let d = f64::from(dx * dx + dy * dy).sqrt() * res;
                     if d > cut {
                         continue;
                     }
-                    let v = ((-(d * d) / (2.0 * sigma * sigma)).exp() * f64::from(a) / 3.0).clamp(0.0, 1.0) as f32;
+                    let v = ((-(d * d) / (2.0 * sigma * sigma)).exp() * f64::from(a) / 3.0)
+                        .clamp(0.0, 1.0) as f32;
                     let e = cost.entry((tx, ty)).or_insert(0.0);
                     if v > *e {
                         *e = v;
@@ -93,7 +98,8 @@ impl ReferenceMap {
                 if !(0.1..=3.0).contains(&z) {
                     continue;
                 }
-                let p = camera_to_world * Point3::new((u as f64 - cx) / fx * z, (v as f64 - cy) / fy * z, z);
+                let p = camera_to_world
+                    * Point3::new((u as f64 - cx) / fx * z, (v as f64 - cy) / fy * z, z);
                 let Some((gx, gy)) = self.grid.world_to_cell(p.x, p.y) else { continue };
                 let key = (gx as i32, gy as i32);
                 if (0.05..=1.3).contains(&p.z) {
