@@ -3,4 +3,5 @@
 
 pub mod control;
 pub mod map;
+pub mod perceive;
 pub mod plan;

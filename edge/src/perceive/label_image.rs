@@ -1,0 +1,117 @@
+//! The `label-image` backend: a simulator's segmentation camera. Hazard labels are
+//! matched to the frame's instance labels by the rules in [`super::matching`], and each
+//! hazard's mask is the union of the pixels of its matched instances.
+
+use std::collections::{BTreeMap, HashSet};
+use std::time::Instant;
+
+use lac_shared::RgbdFrame;
+
+use super::matching::match_instances;
+use super::{HazardMask, HazardQuery, PerceiveError, Segmentation, Segmenter};
+
+/// Ground-truth segmentation from the frame's label image.
+#[derive(Debug, Default)]
+pub struct LabelImageSegmenter {
+    touching: HashSet<(u16, u16)>,
+}
+
+impl LabelImageSegmenter {
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// Pairs of instance ids that share a horizontal or vertical pixel border.
+fn touching_pairs(ids: &[u16], width: usize, out: &mut HashSet<(u16, u16)>) {
+    out.clear();
+    let height = if width == 0 { 0 } else { ids.len() / width };
+    let mut add = |a: u16, b: u16| {
+        if a != b && a != 0 && b != 0 {
+            out.insert((a.min(b), a.max(b)));
+        }
+    };
+    for y in 0..height {
+        let row = &ids[y * width..(y + 1) * width];
+        for x in 1..width {
+            add(row[x - 1], row[x]);
+        }
+        if y + 1 < height {
+            let next = &ids[(y + 1) * width..(y + 2) * width];
+            for x in 0..width {
+                add(row[x], next[x]);
+            }
+        }
+    }
+}
+
+impl Segmenter for LabelImageSegmenter {
+    fn name(&self) -> &'static str {
+        "label-image"
+    }
+
+    fn segment(
+        &mut self,
+        frame: &RgbdFrame,
+        hazards: &[HazardQuery],
+    ) -> Result<Segmentation, PerceiveError> {
+        let start = Instant::now();
+        let labels = frame.labels.as_ref().ok_or_else(|| PerceiveError::MissingInput {
+            backend: "label-image",
+            what: "a label image in each frame (a simulator's segmentation camera)".into(),
+        })?;
+        let (w, h) = (labels.width as usize, labels.height as usize);
+        if labels.ids.len() != w * h {
+            return Err(PerceiveError::Backend {
+                backend: "label-image",
+                reason: format!("label image has {} ids for {w}x{h}", labels.ids.len()),
+            });
+        }
+        let mut out = Segmentation { width: w, height: h, ..Default::default() };
+        if hazards.is_empty() {
+            return Ok(out);
+        }
+        touching_pairs(&labels.ids, w, &mut self.touching);
+        let instances: Vec<(u16, &str)> =
+            labels.names.iter().map(|n| (n.id, n.label.as_str())).collect();
+        let max_id = labels.names.iter().map(|n| usize::from(n.id)).max().unwrap_or(0);
+        let mut owner: Vec<Option<usize>> = vec![None; max_id + 1];
+        let mut per_hazard: Vec<(Vec<u16>, f32)> = Vec::with_capacity(hazards.len());
+        for hazard in hazards {
+            let matched = match_instances(&hazard.label, &instances, &self.touching);
+            let confidence = matched.iter().map(|m| m.1).fold(0.0f32, f32::max);
+            per_hazard.push((matched.iter().map(|m| m.0).collect(), confidence));
+        }
+        for (k, (ids, confidence)) in per_hazard.iter().enumerate() {
+            if ids.is_empty() {
+                continue;
+            }
+            for slot in owner.iter_mut() {
+                *slot = None;
+            }
+            for &id in ids {
+                if let Some(slot) = owner.get_mut(usize::from(id)) {
+                    *slot = Some(k);
+                }
+            }
+            let mask: Vec<u8> = labels
+                .ids
+                .iter()
+                .map(|&id| u8::from(owner.get(usize::from(id)).copied().flatten() == Some(k)))
+                .collect();
+            if mask.iter().any(|&m| m != 0) {
+                out.masks.push(HazardMask {
+                    label: hazards[k].label.clone(),
+                    anxiety: hazards[k].anxiety,
+                    confidence: *confidence,
+                    mask,
+                    text: None,
+                });
+            }
+        }
+        let mut timings = BTreeMap::new();
+        timings.insert("match".to_string(), start.elapsed().as_secs_f64() * 1e3);
+        out.timings_ms = timings;
+        Ok(out)
+    }
+}
