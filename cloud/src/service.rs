@@ -1,0 +1,392 @@
+//! The running cloud service: builds the backend, scheduler, report log and fleet state
+//! from the config, opens the zenoh session (queryable on `lac/cloud/reason/**`,
+//! liveliness token, cost-map/status/edge-liveliness subscribers), serves HTTP, and
+//! shuts down gracefully: stop taking queries, let running cycles finish, flush the log.
+
+use crate::config::{BackendKind, CloudConfig};
+use crate::http::{AppState, router};
+use crate::metrics::Metrics;
+use crate::reason::prompts::Prompts;
+use crate::reason::{OpenAiReasoner, ReasonError, Reasoner, ReplayReasoner, SceneOracle};
+use crate::schedule::{CycleObserver, Scheduler};
+use crate::state::FleetState;
+use crate::store::{LogRecord, ReportLog, now_unix_ms};
+use crate::vlm::{ApiKey, VlmClient};
+use lac_shared::codec::{decode_json, encode_json};
+use lac_shared::{
+    CostMapMsg, EdgeStatus, HazardReport, KeySpace, KeyframeRequest, Limits, ParsedKey,
+};
+use serde_json::json;
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Why the service could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum ServiceError {
+    #[error("report log: {0}")]
+    Store(#[from] crate::store::StoreError),
+    #[error("reasoning backend: {0}")]
+    Backend(String),
+    #[error("zenoh: {0}")]
+    Zenoh(String),
+    #[error("HTTP server on {addr}: {source}")]
+    Http { addr: SocketAddr, source: std::io::Error },
+    #[error("{0}")]
+    Config(String),
+}
+
+/// Logs every finished cycle and updates the fleet state.
+struct Recorder {
+    store: Arc<ReportLog>,
+    fleet: Arc<FleetState>,
+    metrics: Arc<Metrics>,
+}
+
+impl CycleObserver for Recorder {
+    fn finished(
+        &self,
+        keyframe: &KeyframeRequest,
+        result: &Result<HazardReport, ReasonError>,
+        _took: Duration,
+    ) {
+        let now = now_unix_ms();
+        let record = match result {
+            Ok(report) => LogRecord::report(report.clone(), now),
+            Err(e) => LogRecord::failure(&keyframe.robot_id, keyframe.seq, e.to_string(), now),
+        };
+        self.fleet
+            .cycle_finished(&keyframe.robot_id, result.as_ref().err().map(ToString::to_string));
+        if let Err(e) = self.store.append(record) {
+            self.metrics.store_errors.inc();
+            tracing::error!(error = %e, "cannot log reasoning outcome");
+        }
+    }
+}
+
+/// Builds the backend named in the config.
+pub fn build_backend(
+    config: &CloudConfig,
+    metrics: Arc<Metrics>,
+    fleet: Arc<FleetState>,
+) -> Result<Arc<dyn Reasoner>, ServiceError> {
+    let base = &config.base_dir;
+    let reasoning = &config.reasoning;
+    Ok(match reasoning.backend {
+        BackendKind::Openai => {
+            let key_file = config.vlm.api_key_file.as_ref().map(|p| config.resolve(p));
+            let key = ApiKey::load(key_file.as_deref(), &config.vlm.api_key_env)
+                .map_err(|e| ServiceError::Backend(format!("cannot read the API key file: {e}")))?;
+            let client = VlmClient::new(config.vlm.clone(), key, metrics.clone())
+                .map_err(|e| ServiceError::Backend(e.to_string()))?;
+            let prompts = Prompts::load(&reasoning.openai.prompts, base)
+                .map_err(|e| ServiceError::Backend(e.to_string()))?;
+            Arc::new(
+                OpenAiReasoner::new(Arc::new(client), prompts, reasoning.openai.clone(), metrics)
+                    .with_current_images(fleet),
+            )
+        }
+        BackendKind::SceneOracle => Arc::new(
+            SceneOracle::from_settings(reasoning.scene_oracle.clone(), base)
+                .map_err(|e| ServiceError::Backend(e.to_string()))?,
+        ),
+        BackendKind::Replay => Arc::new(
+            ReplayReasoner::load(&reasoning.replay, base)
+                .map_err(|e| ServiceError::Backend(e.to_string()))?,
+        ),
+    })
+}
+
+fn load_token(config: &CloudConfig) -> Result<Option<String>, ServiceError> {
+    let http = &config.http;
+    let raw = match &http.bearer_token_file {
+        Some(path) => Some(std::fs::read_to_string(config.resolve(path)).map_err(|e| {
+            ServiceError::Config(format!("cannot read http.bearer_token_file: {e}"))
+        })?),
+        None => std::env::var(&http.bearer_token_env).ok(),
+    };
+    Ok(raw.map(|t| t.trim().to_string()).filter(|t| !t.is_empty()))
+}
+
+/// A started cloud; drop or [`RunningCloud::shutdown`] to stop it.
+pub struct RunningCloud {
+    pub metrics: Arc<Metrics>,
+    pub store: Arc<ReportLog>,
+    pub fleet: Arc<FleetState>,
+    pub scheduler: Arc<Scheduler>,
+    http_addr: Option<SocketAddr>,
+    http_stop: Option<tokio::sync::oneshot::Sender<()>>,
+    http_task: Option<tokio::task::JoinHandle<()>>,
+    session: zenoh::Session,
+    queryable: Option<zenoh::query::Queryable<()>>,
+    token: Option<zenoh::liveliness::LivelinessToken>,
+    grace: Duration,
+}
+
+struct QueryContext {
+    keys: KeySpace,
+    limits: Limits,
+    fleet: Arc<FleetState>,
+    scheduler: Arc<Scheduler>,
+    metrics: Arc<Metrics>,
+}
+
+fn error_json(kind: &str, message: &str) -> Vec<u8> {
+    serde_json::to_vec(&json!({ "error": kind, "message": message })).unwrap_or_default()
+}
+
+async fn reject(query: &zenoh::query::Query, ctx: &QueryContext, kind: &str, message: String) {
+    ctx.metrics.rejected(kind);
+    tracing::debug!(key = %query.key_expr(), kind, %message, "rejected keyframe query");
+    if let Err(e) = query.reply_err(error_json(kind, &message)).await {
+        tracing::debug!(error = %e, "cannot send error reply");
+    }
+}
+
+async fn answer(query: zenoh::query::Query, ctx: Arc<QueryContext>) {
+    let robot = match ctx.keys.parse(query.key_expr().as_str()) {
+        Ok(ParsedKey::Reason(id)) => id,
+        _ => {
+            return reject(
+                &query,
+                &ctx,
+                "bad_key",
+                format!("`{}` is not a reason key", query.key_expr()),
+            )
+            .await;
+        }
+    };
+    let Some(payload) = query.payload() else {
+        return reject(&query, &ctx, "no_payload", "the query carries no keyframe".into()).await;
+    };
+    let bytes = payload.to_bytes();
+    let keyframe = match KeyframeRequest::decode(&bytes, &ctx.limits) {
+        Ok(k) => k,
+        Err(e) => return reject(&query, &ctx, "invalid_keyframe", e.to_string()).await,
+    };
+    if keyframe.robot_id != robot.as_str() {
+        let message =
+            format!("keyframe of robot `{}` sent on the key of `{robot}`", keyframe.robot_id);
+        return reject(&query, &ctx, "robot_mismatch", message).await;
+    }
+    ctx.fleet.keyframe_received(&keyframe, now_unix_ms());
+    let sent = match ctx.scheduler.submit(keyframe).await {
+        Ok(report) => match encode_json(&report) {
+            Ok(bytes) => query.reply(query.key_expr().clone(), bytes).await,
+            Err(e) => query.reply_err(error_json("encode", &e.to_string())).await,
+        },
+        Err(e) => query.reply_err(error_json(e.kind(), &e.to_string())).await,
+    };
+    if let Err(e) = sent {
+        tracing::debug!(error = %e, "cannot send reply (the querier may have timed out)");
+    }
+}
+
+impl RunningCloud {
+    /// Starts everything the config asks for.
+    pub async fn start(config: CloudConfig) -> Result<Self, ServiceError> {
+        let metrics = Arc::new(Metrics::new());
+        let store = Arc::new(ReportLog::open(config.store.clone(), metrics.clone())?);
+        let recovery = store.recovery();
+        tracing::info!(dir = %config.store.dir.display(), records = recovery.records, "report log open");
+        let fleet = Arc::new(FleetState::new(config.service.link_timeout_ms));
+        let backend = build_backend(&config, metrics.clone(), fleet.clone())?;
+        let recorder = Arc::new(Recorder {
+            store: store.clone(),
+            fleet: fleet.clone(),
+            metrics: metrics.clone(),
+        });
+        let scheduler = Scheduler::with_observer(backend, metrics.clone(), recorder);
+
+        let zenoh_config =
+            config.zenoh.to_config().map_err(|e| ServiceError::Zenoh(e.to_string()))?;
+        let session =
+            zenoh::open(zenoh_config).await.map_err(|e| ServiceError::Zenoh(e.to_string()))?;
+        let keys = config.keys.clone();
+        let zerr = |e: zenoh::Error| ServiceError::Zenoh(e.to_string());
+
+        let runtime = tokio::runtime::Handle::current();
+        let ctx = Arc::new(QueryContext {
+            keys: keys.clone(),
+            limits: config.limits.clone(),
+            fleet: fleet.clone(),
+            scheduler: scheduler.clone(),
+            metrics: metrics.clone(),
+        });
+        let queryable = session
+            .declare_queryable(keys.reason_wildcard())
+            .callback({
+                let ctx = ctx.clone();
+                move |query| {
+                    runtime.spawn(answer(query, ctx.clone()));
+                }
+            })
+            .await
+            .map_err(zerr)?;
+
+        let cloud_id = lac_shared::RobotId::new(config.service.cloud_id.clone())
+            .map_err(|e| ServiceError::Config(e.to_string()))?;
+        let token =
+            session.liveliness().declare_token(keys.health_cloud(&cloud_id)).await.map_err(zerr)?;
+        Self::subscribe(&session, &keys, &config.limits, &fleet, &metrics).await?;
+
+        let (http_addr, http_stop, http_task) = if config.http.enabled {
+            let state = Arc::new(AppState {
+                store: store.clone(),
+                fleet: fleet.clone(),
+                scheduler: scheduler.clone(),
+                metrics: metrics.clone(),
+                limits: config.limits.clone(),
+                token: load_token(&config)?,
+                max_history: config.http.max_history,
+            });
+            let addr = config.http.listen;
+            let listener = tokio::net::TcpListener::bind(addr)
+                .await
+                .map_err(|source| ServiceError::Http { addr, source })?;
+            let bound =
+                listener.local_addr().map_err(|source| ServiceError::Http { addr, source })?;
+            let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+            let app = router(state, config.http.max_body_bytes);
+            let task = tokio::spawn(async move {
+                let served = axum::serve(listener, app)
+                    .with_graceful_shutdown(async move {
+                        let _ = stopped.await;
+                    })
+                    .await;
+                if let Err(e) = served {
+                    tracing::error!(error = %e, "HTTP server failed");
+                }
+            });
+            tracing::info!(addr = %bound, "HTTP listening");
+            (Some(bound), Some(stop), Some(task))
+        } else {
+            (None, None, None)
+        };
+        tracing::info!(backend = scheduler.source(), key = %keys.reason_wildcard(), "cloud serving");
+        Ok(Self {
+            metrics,
+            store,
+            fleet,
+            scheduler,
+            http_addr,
+            http_stop,
+            http_task,
+            session,
+            queryable: Some(queryable),
+            token: Some(token),
+            grace: Duration::from_millis(config.service.shutdown_grace_ms),
+        })
+    }
+
+    async fn subscribe(
+        session: &zenoh::Session,
+        keys: &KeySpace,
+        limits: &Limits,
+        fleet: &Arc<FleetState>,
+        metrics: &Arc<Metrics>,
+    ) -> Result<(), ServiceError> {
+        let zerr = |e: zenoh::Error| ServiceError::Zenoh(e.to_string());
+        let (k, l, f, m) = (keys.clone(), limits.clone(), fleet.clone(), metrics.clone());
+        session
+            .declare_subscriber(keys.robot_topic_wildcard(lac_shared::RobotTopic::Costmap))
+            .callback(move |sample| {
+                let from = match k.parse(sample.key_expr().as_str()) {
+                    Ok(ParsedKey::Robot { id, .. }) => id,
+                    _ => return,
+                };
+                match CostMapMsg::decode(&sample.payload().to_bytes(), &l) {
+                    Ok(map) if map.robot_id == from.as_str() => {
+                        f.costmap_received(map, now_unix_ms())
+                    }
+                    Ok(_) => m.rejected("costmap_robot_mismatch"),
+                    Err(e) => {
+                        m.rejected("costmap_invalid");
+                        tracing::debug!(error = %e, "invalid cost map");
+                    }
+                }
+            })
+            .background()
+            .await
+            .map_err(zerr)?;
+        let (k, l, f, m) = (keys.clone(), limits.clone(), fleet.clone(), metrics.clone());
+        session
+            .declare_subscriber(keys.robot_topic_wildcard(lac_shared::RobotTopic::Status))
+            .callback(move |sample| {
+                let from = match k.parse(sample.key_expr().as_str()) {
+                    Ok(ParsedKey::Robot { id, .. }) => id,
+                    _ => return,
+                };
+                match decode_json::<EdgeStatus>(&sample.payload().to_bytes(), &l) {
+                    Ok(status) if status.robot_id == from.as_str() => {
+                        f.status_received(status, now_unix_ms())
+                    }
+                    _ => m.rejected("status_invalid"),
+                }
+            })
+            .background()
+            .await
+            .map_err(zerr)?;
+        let (k, f) = (keys.clone(), fleet.clone());
+        session
+            .liveliness()
+            .declare_subscriber(keys.health_edge_wildcard())
+            .history(true)
+            .callback(move |sample| {
+                if let Ok(ParsedKey::HealthEdge(id)) = k.parse(sample.key_expr().as_str()) {
+                    let alive = sample.kind() == zenoh::sample::SampleKind::Put;
+                    f.edge_liveliness(id.as_str(), alive, now_unix_ms());
+                }
+            })
+            .background()
+            .await
+            .map_err(zerr)?;
+        Ok(())
+    }
+
+    /// Where HTTP listens (the real port when the config said port 0).
+    pub fn http_addr(&self) -> Option<SocketAddr> {
+        self.http_addr
+    }
+
+    /// Stops taking queries, waits up to the grace period for running cycles, flushes
+    /// the report log, and closes HTTP and zenoh.
+    pub async fn shutdown(mut self) {
+        // Edges watching the token see the cloud go at once.
+        if let Some(token) = self.token.take()
+            && let Err(e) = token.undeclare().await
+        {
+            tracing::warn!(error = %e, "cannot undeclare the liveliness token");
+        }
+        if let Some(queryable) = self.queryable.take()
+            && let Err(e) = queryable.undeclare().await
+        {
+            tracing::warn!(error = %e, "cannot undeclare the queryable");
+        }
+        let idle = self.scheduler.drain(self.grace).await;
+        if !idle {
+            tracing::warn!(
+                busy = self.scheduler.busy_robots(),
+                "shutdown grace period over with cycles running"
+            );
+        }
+        // Give the last replies a moment to leave.
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        let store = self.store.clone();
+        match tokio::task::spawn_blocking(move || store.flush()).await {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => tracing::error!(error = %e, "cannot flush the report log"),
+            Err(e) => tracing::error!(error = %e, "cannot flush the report log"),
+        }
+        if let Some(stop) = self.http_stop.take() {
+            let _ = stop.send(());
+        }
+        if let Some(task) = self.http_task.take() {
+            let _ = tokio::time::timeout(Duration::from_secs(5), task).await;
+        }
+        if let Err(e) = self.session.close().await {
+            tracing::warn!(error = %e, "cannot close the zenoh session");
+        }
+        tracing::info!("cloud stopped");
+    }
+}
