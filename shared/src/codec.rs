@@ -260,8 +260,11 @@ pub(crate) fn unsupported_json_version(bytes: &[u8]) -> Result<Option<u64>, serd
     Ok(probe.format_version.filter(|v| *v != u64::from(FORMAT_VERSION)))
 }
 
-/// Encodes a JSON message with its format version.
+/// Encodes a JSON message with its format version. The message is validated first with
+/// [`Limits::unbounded`]: JSON cannot carry NaN or infinities (they would arrive as `null`,
+/// and an optional field would silently become absent), so such mistakes fail here.
 pub fn encode_json<M: JsonMessage>(message: &M) -> Result<Vec<u8>, WireError> {
+    message.check(&Limits::unbounded())?;
     to_versioned_json(message)
         .map_err(|e| WireError::Encode { what: M::NAME, reason: e.to_string() })
 }

@@ -44,7 +44,8 @@ impl ActiveHazards {
         self.report.as_ref().map(HazardReport::labels).unwrap_or_default()
     }
 
-    /// Encodes as JSON with `format_version`.
+    /// Validates (value rules only, see [`crate::codec::encode_json`]) and encodes as JSON
+    /// with `format_version`.
     pub fn to_json(&self) -> Result<Vec<u8>, WireError> {
         encode_json(self)
     }

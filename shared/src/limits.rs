@@ -46,6 +46,22 @@ impl Default for Limits {
 }
 
 impl Limits {
+    /// No size limits at all: only value rules (finite, ranges, ids) apply. Used by the
+    /// JSON encoders to catch a sender's mistakes that JSON cannot carry (NaN becomes
+    /// `null`), without imposing the receiver's size limits.
+    pub const fn unbounded() -> Self {
+        Limits {
+            max_payload_bytes: usize::MAX,
+            max_json_bytes: usize::MAX,
+            max_image_side: u32::MAX,
+            max_image_pixels: u64::MAX,
+            max_grid_side: u32::MAX,
+            max_grid_cells: u64::MAX,
+            max_string_bytes: usize::MAX,
+            max_list_len: usize::MAX,
+        }
+    }
+
     /// Checks an image size against `max_image_side` and `max_image_pixels`; zero sides
     /// are rejected. `field` names the image, e.g. `depth`.
     pub fn check_image(&self, field: &str, width: u32, height: u32) -> Result<(), WireError> {

@@ -75,7 +75,8 @@ impl EdgeStatus {
         Ok(())
     }
 
-    /// Encodes as JSON with `format_version`.
+    /// Validates (value rules only, see [`crate::codec::encode_json`]) and encodes as JSON
+    /// with `format_version`.
     pub fn to_json(&self) -> Result<Vec<u8>, WireError> {
         encode_json(self)
     }
