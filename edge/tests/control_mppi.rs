@@ -47,6 +47,26 @@ fn reaches_goal_through_gap_in_wall_without_touching_lethal_cells() {
 }
 
 #[test]
+fn follows_a_path_that_hugs_the_wall_like_an_uninflated_planner_gives() {
+    // The reference path only avoids lethal cells themselves (cells next to the wall are
+    // allowed), as D* Lite on the raw fused map plans: the controller must keep the
+    // footprint off the wall and the corners on its own.
+    let mut world = World::open(8.0, 6.0, 0.05);
+    world.wall(3.9, 0.0, 4.1, 3.8);
+    world.wall(3.9, 5.0, 4.1, 6.0);
+    let start = RobotState::new(1.0, 2.0, 0.0);
+    let goal = (7.0, 2.0);
+    let cfg = test_config(400);
+    let path = world.plan((start.x, start.y), goal, 0.05, 0.0);
+    let mut mppi = Mppi::new(cfg, 4).unwrap();
+    let run = drive(&mut mppi, &world, start, &path, goal, 0.15, 900);
+    let last = run.states.last().unwrap();
+    assert!(run.reached, "did not reach the goal; ended at ({:.2}, {:.2})", last.x, last.y);
+    assert!(run.min_clearance > 0.0, "footprint touched a lethal cell: {:.3} m", run.min_clearance);
+    assert!(run.limit_violations.is_empty(), "{:?}", &run.limit_violations[..1]);
+}
+
+#[test]
 fn holonomic_model_reaches_goal_and_respects_limits() {
     let mut world = World::open(6.0, 4.0, 0.05);
     world.wall(2.9, 0.0, 3.1, 1.6);
@@ -106,7 +126,7 @@ fn hazard_critic_steers_around_a_cost_blob_on_the_path() {
             "seed {seed}: without the hazard critic the robot did not reach the goal"
         );
         assert!(
-            ignoring.max_cost > 0.8 * straight_line_peak,
+            ignoring.max_cost > 0.6 * straight_line_peak,
             "seed {seed}: without the hazard critic the robot should drive through, max cost {:.3}",
             ignoring.max_cost
         );

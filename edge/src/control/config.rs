@@ -40,12 +40,14 @@ pub struct CriticConfig {
     pub path_blocked_ratio: f64,
     /// Path alignment is switched off once the robot is this close (m) to the goal.
     pub path_align_off_distance: f64,
-    /// Distance (m) from the rollout's last point to the path point `path_lookahead`
-    /// metres of arc length ahead of the robot's projection on the path.
+    /// Progress along the path still missing at the rollout's last point:
+    /// `path_lookahead - min(s, path_lookahead)` (m), where `s` is the arc length (from the
+    /// robot's projection on the path) of the path cell nearest that point, 0 when none is
+    /// within 1 m. Measured along the path, it rewards going around a corner or a hazard
+    /// where a distance to a target point would pull rollouts straight at the obstacle.
     pub path_follow_weight: f64,
-    /// Lookahead along the path (m); `None` means 1.75 x the horizon's reach
-    /// (`vx_max * steps * dt`): a target beyond the reach keeps rewarding progress on
-    /// detours, where a target within it would pull rollouts straight at it.
+    /// Progress that earns the full reward (m); `None` means the horizon's reach
+    /// `vx_max * steps * dt`.
     pub path_lookahead: Option<f64>,
     /// Mean distance (m) of rollout points to the goal, active within
     /// `goal_activation_distance` of the goal (or always when no path is given); path
@@ -56,7 +58,8 @@ pub struct CriticConfig {
     /// `goal_heading_activation_distance`.
     pub goal_heading_weight: f64,
     pub goal_heading_activation_distance: f64,
-    /// Mean of `cost^hazard_power` sampled (bilinearly) from the cost grid at rollout points.
+    /// Mean over rollout points of the cost grid's `cost^hazard_power` (the power taken per
+    /// cell, then interpolated bilinearly between cell centres at each point).
     pub hazard_weight: f64,
     pub hazard_power: f64,
     /// Added for every rollout point whose footprint touches a lethal cell.
@@ -80,13 +83,13 @@ impl Default for CriticConfig {
             path_hazard_threshold: 0.3,
             path_blocked_ratio: 0.07,
             path_align_off_distance: 0.5,
-            path_follow_weight: 5.0,
+            path_follow_weight: 10.0,
             path_lookahead: None,
             goal_weight: 5.0,
             goal_activation_distance: 1.4,
             goal_heading_weight: 3.0,
             goal_heading_activation_distance: 0.5,
-            hazard_weight: 40.0,
+            hazard_weight: 20.0,
             hazard_power: 1.0,
             collision_cost: 1.0e4,
             clearance_weight: 1.0,

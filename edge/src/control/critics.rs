@@ -56,6 +56,7 @@ pub(crate) fn evaluate_sequence(
         (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
     let (mut smooth, mut fwd, mut gamma) = (0.0f32, 0.0f32, 0.0f32);
     let mut max_hazard = 0.0f32;
+    let mut reached = 0.0f32;
     trajectory.clear();
     for (t, want) in sequence.iter().enumerate().take(plan.steps) {
         let u = plan.nominal[t];
@@ -83,6 +84,7 @@ pub(crate) fn evaluate_sequence(
         align += f.path_distance;
         clear += f.clearance;
         max_hazard = max_hazard.max(f.hazard);
+        reached = f.progress;
         k.colliding_points += u32::from(f.collides);
         if plan.goal_weight > 0.0 {
             goal += dist(x - plan.goal.0, y - plan.goal.1);
@@ -97,7 +99,8 @@ pub(crate) fn evaluate_sequence(
     k.collision = f64::from(plan.collision_cost) * f64::from(k.colliding_points);
     k.goal = f64::from(plan.goal_weight * goal);
     k.goal_heading = f64::from(plan.heading_weight * head);
-    k.path_follow = f64::from(plan.follow_weight * dist(x - plan.follow.0, y - plan.follow.1));
+    k.path_follow =
+        f64::from(plan.follow_weight * (plan.progress_cap - reached.min(plan.progress_cap)));
     k.smoothness = f64::from(plan.smooth_weight * smooth);
     k.prefer_forward = f64::from(plan.forward_weight * fwd);
     k.control = f64::from(gamma);

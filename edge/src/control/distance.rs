@@ -2,11 +2,13 @@
 //! (cell centre to cell centre) to the nearest seed cell, exact up to a range of R cells.
 //! Row pass then column pass (the separable EDT), with the column pass limited to +-R rows.
 
-/// Reused buffers of [`bounded_squared_distance`].
+/// Reused buffers of [`bounded_squared_distance`] and [`bounded_nearest_payload`].
 #[derive(Debug, Default, Clone)]
 pub struct DistanceScratch {
     rows: Vec<f32>,
+    row_payload: Vec<f32>,
     line: Vec<u32>,
+    line_payload: Vec<f32>,
 }
 
 /// Computes squared distances (in cells^2) for an `out_w x out_h` window whose seed mask
@@ -23,44 +25,129 @@ pub fn bounded_squared_distance(
     scratch: &mut DistanceScratch,
     out: &mut [f32],
 ) {
+    transform::<false>(seeds, &[], out_w, out_h, range, scratch, out, &mut []);
+}
+
+/// As [`bounded_squared_distance`], and also the `payload` (one value per seed-domain
+/// cell) of a nearest seed for every output cell within range (ties: any nearest seed);
+/// cells without a seed within range get `f32::NAN`.
+#[allow(clippy::too_many_arguments)]
+pub fn bounded_nearest_payload(
+    seeds: &[bool],
+    payload: &[f32],
+    out_w: usize,
+    out_h: usize,
+    range: usize,
+    scratch: &mut DistanceScratch,
+    out: &mut [f32],
+    out_payload: &mut [f32],
+) {
+    transform::<true>(seeds, payload, out_w, out_h, range, scratch, out, out_payload);
+    let r2 = (range * range) as f32;
+    for (p, &d2) in out_payload.iter_mut().zip(out.iter()) {
+        if d2 > r2 {
+            *p = f32::NAN;
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn transform<const PAYLOAD: bool>(
+    seeds: &[bool],
+    payload: &[f32],
+    out_w: usize,
+    out_h: usize,
+    range: usize,
+    scratch: &mut DistanceScratch,
+    out: &mut [f32],
+    out_payload: &mut [f32],
+) {
     let seed_w = out_w + 2 * range;
     let seed_h = out_h + 2 * range;
     debug_assert_eq!(seeds.len(), seed_w * seed_h);
     debug_assert_eq!(out.len(), out_w * out_h);
     let far = (range + 1) as u32;
-    let DistanceScratch { rows, line } = scratch;
+    let DistanceScratch { rows, row_payload, line, line_payload } = scratch;
     rows.clear();
     rows.resize(seed_h * out_w, 0.0);
     line.clear();
     line.resize(seed_w, far);
+    if PAYLOAD {
+        row_payload.clear();
+        row_payload.resize(seed_h * out_w, f32::NAN);
+        line_payload.clear();
+        line_payload.resize(seed_w, f32::NAN);
+    }
     // Row pass: 1-D distance to the nearest seed in the same row, capped at R + 1.
     for yy in 0..seed_h {
         let seed_row = &seeds[yy * seed_w..(yy + 1) * seed_w];
         let mut d = far;
+        let mut carried = f32::NAN;
         for (x, &s) in seed_row.iter().enumerate() {
-            d = if s { 0 } else { (d + 1).min(far) };
+            if s {
+                d = 0;
+                if PAYLOAD {
+                    carried = payload[yy * seed_w + x];
+                }
+            } else {
+                d = (d + 1).min(far);
+            }
             line[x] = d;
+            if PAYLOAD {
+                line_payload[x] = carried;
+            }
         }
         d = far;
         for x in (0..seed_w).rev() {
-            d = if seed_row[x] { 0 } else { (d + 1).min(far) };
-            line[x] = line[x].min(d);
+            if seed_row[x] {
+                d = 0;
+                if PAYLOAD {
+                    carried = payload[yy * seed_w + x];
+                }
+            } else {
+                d = (d + 1).min(far);
+            }
+            if d < line[x] {
+                line[x] = d;
+                if PAYLOAD {
+                    line_payload[x] = carried;
+                }
+            }
         }
         let row = &mut rows[yy * out_w..(yy + 1) * out_w];
         for (r, &g) in row.iter_mut().zip(&line[range..range + out_w]) {
             *r = (g * g) as f32;
+        }
+        if PAYLOAD {
+            row_payload[yy * out_w..(yy + 1) * out_w]
+                .copy_from_slice(&line_payload[range..range + out_w]);
         }
     }
     // Column pass: min over the +-R rows of (row distance^2 + dy^2).
     for y in 0..out_h {
         let o = &mut out[y * out_w..(y + 1) * out_w];
         o.fill(f32::MAX);
+        if PAYLOAD {
+            out_payload[y * out_w..(y + 1) * out_w].fill(f32::NAN);
+        }
         for k in 0..=2 * range {
             let dy = k as f32 - range as f32;
             let dy2 = dy * dy;
             let r = &rows[(y + k) * out_w..(y + k + 1) * out_w];
-            for (o, &g) in o.iter_mut().zip(r) {
-                *o = o.min(g + dy2);
+            if PAYLOAD {
+                let rp = &row_payload[(y + k) * out_w..(y + k + 1) * out_w];
+                let op = &mut out_payload[y * out_w..(y + 1) * out_w];
+                for ((o, op), (&g, &p)) in o.iter_mut().zip(op.iter_mut()).zip(r.iter().zip(rp)) {
+                    let cand = g + dy2;
+                    if cand < *o {
+                        *o = cand;
+                        *op = p;
+                    }
+                }
+            } else {
+                for (o, &g) in o.iter_mut().zip(r) {
+                    *o = o.min(g + dy2);
+                }
             }
         }
     }
@@ -101,6 +188,48 @@ mod tests {
                         assert_eq!(got, best, "case {case} cell ({x},{y})");
                     } else {
                         assert!(got > (range * range) as f64, "case {case} cell ({x},{y}): {got}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn payload_comes_from_a_nearest_seed() {
+        let mut rng = SmallRng::seed_from_u64(8);
+        for case in 0..30 {
+            let (out_w, out_h, range) =
+                (rng.random_range(1..25), rng.random_range(1..25), rng.random_range(0..7));
+            let (sw, sh) = (out_w + 2 * range, out_h + 2 * range);
+            let seeds: Vec<bool> = (0..sw * sh).map(|_| rng.random_bool(0.03)).collect();
+            let payload: Vec<f32> = (0..sw * sh).map(|i| i as f32).collect();
+            let mut scratch = DistanceScratch::default();
+            let (mut d2, mut pay) = (vec![0.0; out_w * out_h], vec![0.0; out_w * out_h]);
+            bounded_nearest_payload(
+                &seeds,
+                &payload,
+                out_w,
+                out_h,
+                range,
+                &mut scratch,
+                &mut d2,
+                &mut pay,
+            );
+            for y in 0..out_h {
+                for x in 0..out_w {
+                    let (cx, cy) = ((x + range) as f64, (y + range) as f64);
+                    let dist2 = |i: usize| {
+                        let (sx, sy) = ((i % sw) as f64, (i / sw) as f64);
+                        (sx - cx).powi(2) + (sy - cy).powi(2)
+                    };
+                    let best =
+                        (0..sw * sh).filter(|&i| seeds[i]).map(dist2).fold(f64::INFINITY, f64::min);
+                    let p = pay[y * out_w + x];
+                    if best <= (range * range) as f64 {
+                        let i = p as usize;
+                        assert!(seeds[i] && dist2(i) == best, "case {case} ({x},{y}): payload {p}");
+                    } else {
+                        assert!(p.is_nan(), "case {case} ({x},{y}): payload {p} beyond range");
                     }
                 }
             }

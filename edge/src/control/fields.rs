@@ -6,8 +6,11 @@ use std::f64::consts::SQRT_2;
 
 use crate::map::GridGeometry;
 
-use super::distance::{DistanceScratch, bounded_squared_distance};
+use super::distance::{DistanceScratch, bounded_nearest_payload, bounded_squared_distance};
 use super::error::ControlError;
+
+/// How far (m) from the path a point still gets credit for progress along it.
+pub const PROGRESS_RANGE: f64 = 1.0;
 
 /// Largest window the fields may cover (cells); keeps a tiny resolution from asking for
 /// gigabytes.
@@ -62,8 +65,44 @@ impl<'a> CostGridRef<'a> {
 }
 
 /// Marks the path's cells: given the seed domain's world box `[x0, y0, x1, y1]`, calls
-/// `mark(wx, wy)` at points along the path inside it.
-pub(crate) type PathSeeder<'a> = &'a dyn Fn([f64; 4], &mut dyn FnMut(f64, f64));
+/// `mark(wx, wy, s)` at points along the path inside it (`s`: arc length from the robot's
+/// projection on the path).
+pub(crate) type PathSeeder<'a> = &'a dyn Fn([f64; 4], &mut dyn FnMut(f64, f64, f64));
+
+/// Moves window point `(u, v)` (cell centres at integers) up the gradient of the lethal
+/// distance field in half-cell steps until its cell is at least `need` metres from every
+/// lethal cell; `None` when the gradient vanishes (inside a wall, or a passage narrower than
+/// the footprint) or after moving 40 half-cells.
+fn push_out(
+    dist: &[f32],
+    width: usize,
+    height: usize,
+    need: f32,
+    res: f32,
+    mut u: f32,
+    mut v: f32,
+) -> Option<(f32, f32)> {
+    if width < 3 || height < 3 {
+        return None;
+    }
+    for _ in 0..40 {
+        let i = ((u + 0.5).max(1.0) as usize).min(width - 2);
+        let j = ((v + 0.5).max(1.0) as usize).min(height - 2);
+        let k = j * width + i;
+        if dist[k] >= need {
+            return Some((i as f32, j as f32));
+        }
+        let gx = dist[k + 1] - dist[k - 1];
+        let gy = dist[k + width] - dist[k - width];
+        let norm = (gx * gx + gy * gy).sqrt();
+        if norm < 1e-3 * res {
+            return None;
+        }
+        u += 0.5 * gx / norm;
+        v += 0.5 * gy / norm;
+    }
+    None
+}
 
 /// Per-call parameters of the fields.
 #[derive(Debug, Clone, Copy)]
@@ -106,6 +145,12 @@ pub(crate) struct CriticFields {
     pub clearance: Vec<f32>,
     /// Lethal if the cell centre is closer than this to a lethal cell centre (m).
     pub inflated_radius: f64,
+    /// Distance (m) from each window cell centre to the nearest lethal cell centre, capped.
+    pub lethal_distance: Vec<f32>,
+    /// Arc length along the path (m, from the robot's projection) of the path cell nearest
+    /// each window cell, 0 where no path cell lies within `PROGRESS_RANGE`.
+    pub path_progress: Vec<f32>,
+    seed_arc: Vec<f32>,
     /// Whether the path-alignment term is in `stage` (off without a path, or when too
     /// much of the path in the window is blocked by hazards or the footprint).
     pub path_align_active: bool,
@@ -122,6 +167,8 @@ pub(crate) struct FieldSample {
     pub hazard_powered: f32,
     pub path_distance: f32,
     pub clearance: f32,
+    /// Path progress of the cell holding the point (nearest, not interpolated).
+    pub progress: f32,
     pub collides: bool,
 }
 
@@ -143,8 +190,12 @@ impl CriticFields {
         let y0 = (cy - half).floor();
         let width = ((cx + half).ceil() - x0) as usize + 1;
         let height = ((cy + half).ceil() - y0) as usize + 1;
-        if width.saturating_mul(height) > MAX_WINDOW_CELLS || !(x0.abs() < 1e15 && y0.abs() < 1e15)
-        {
+        if !(x0.abs() < 1e15 && y0.abs() < 1e15) {
+            return Err(ControlError::CostGridGeometry(
+                "robot is more than 1e15 cells from the grid",
+            ));
+        }
+        if width.saturating_mul(height) > MAX_WINDOW_CELLS {
             return Err(ControlError::CostGridGeometry(
                 "controller window (horizon reach / resolution) exceeds 16M cells",
             ));
@@ -158,7 +209,8 @@ impl CriticFields {
         self.inflated_radius = p.footprint_radius + SQRT_2 * res;
 
         let lethal_range = self.inflated_radius + p.clearance_distance;
-        let range = ((lethal_range.max(p.path_distance_cap) / res).ceil() as usize + 1).min(4096);
+        let path_range = p.path_distance_cap.max(PROGRESS_RANGE);
+        let range = ((lethal_range.max(path_range) / res).ceil() as usize + 1).min(4096);
         let (sw, sh) = (width + 2 * range, height + 2 * range);
         let (sx0, sy0) = (self.x0 - range as i64, self.y0 - range as i64);
         let n = width * height;
@@ -194,8 +246,10 @@ impl CriticFields {
         let cap_l = (range as f32) * res32;
         self.clearance.clear();
         self.collide.clear();
+        self.lethal_distance.clear();
         for &d2 in &self.d2 {
             let d = (d2.sqrt() * res32).min(cap_l);
+            self.lethal_distance.push(d);
             let free = d - inflated;
             self.collide.push(u8::from(free < 0.0));
             let ramp = if free < 0.0 {
@@ -216,6 +270,8 @@ impl CriticFields {
             Some(seed_fn) => {
                 self.seeds_path.clear();
                 self.seeds_path.resize(sw * sh, false);
+                self.seed_arc.clear();
+                self.seed_arc.resize(sw * sh, 0.0);
                 let bounds = [
                     g.origin_x + sx0 as f64 * res,
                     g.origin_y + sy0 as f64 * res,
@@ -223,46 +279,85 @@ impl CriticFields {
                     g.origin_y + (sy0 + sh as i64) as f64 * res,
                 ];
                 let seeds = &mut self.seeds_path;
+                let arc = &mut self.seed_arc;
                 let collide = &self.collide;
+                let lethal = &self.lethal_distance;
+                let need = (self.inflated_radius + 0.5 * p.clearance_distance) as f32;
                 let hazard = &self.hazard;
                 let hazard_limit = p.path_hazard_threshold;
                 let r = range as i64;
                 let (mut marked, mut rejected) = (0usize, 0usize);
-                let mut mark = |wx: f64, wy: f64| {
+                let mut mark = |wx: f64, wy: f64, s: f64| {
                     let (fx, fy) = g.world_to_cell_f(wx, wy);
                     let (i, j) = (fx.floor() as i64 - sx0, fy.floor() as i64 - sy0);
                     if i < 0 || j < 0 || i as usize >= sw || j as usize >= sh {
                         return;
                     }
-                    // Path cells where the footprint would touch a lethal cell (a path
-                    // hugging an obstacle) or whose hazard cost is above the threshold (a
-                    // path through a hazard) are not targets.
+                    // A path cell where the footprint would touch a lethal cell (a path
+                    // hugging an obstacle, as a planner without inflation gives) is pushed
+                    // out along the distance gradient; one that cannot be, or whose hazard
+                    // cost is above the threshold (a path through a hazard), is no target.
                     let (wi, wj) = (i - r, j - r);
-                    let in_window =
-                        wi >= 0 && wj >= 0 && (wi as usize) < width && (wj as usize) < height;
+                    // Judged only well inside the window (the push needs room for its
+                    // gradient); cells near the border are far beyond the rollouts' reach.
+                    let in_window = wi >= 2
+                        && wj >= 2
+                        && (wi as usize) + 2 < width
+                        && (wj as usize) + 2 < height;
+                    let (mut si, mut sj) = (i, j);
                     if in_window {
                         let k = wj as usize * width + wi as usize;
                         marked += 1;
-                        if collide[k] != 0 || hazard[k] > hazard_limit {
+                        if hazard[k] > hazard_limit {
                             rejected += 1;
                             return;
                         }
+                        if collide[k] != 0 {
+                            let (u, v) = ((fx - 0.5 - x0) as f32, (fy - 0.5 - y0) as f32);
+                            match push_out(lethal, width, height, need, res32, u, v) {
+                                Some((u, v)) => {
+                                    si = (u + 0.5) as i64 + r;
+                                    sj = (v + 0.5) as i64 + r;
+                                }
+                                None => {
+                                    rejected += 1;
+                                    return;
+                                }
+                            }
+                        }
                     }
-                    seeds[j as usize * sw + i as usize] = true;
+                    let k = sj as usize * sw + si as usize;
+                    if !seeds[k] {
+                        seeds[k] = true;
+                        arc[k] = s as f32;
+                    }
                 };
                 seed_fn(bounds, &mut mark);
                 blocked = marked > 0 && rejected as f64 > p.path_blocked_ratio * marked as f64;
-                bounded_squared_distance(
+                self.path_progress.clear();
+                self.path_progress.resize(n, 0.0);
+                bounded_nearest_payload(
                     &self.seeds_path,
+                    &self.seed_arc,
                     width,
                     height,
                     range,
                     &mut self.scratch,
                     &mut self.d2,
+                    &mut self.path_progress,
                 );
                 self.path_distance.extend(self.d2.iter().map(|&d2| (d2.sqrt() * res32).min(cap_p)));
+                for s in &mut self.path_progress {
+                    if s.is_nan() {
+                        *s = 0.0;
+                    }
+                }
             }
-            None => self.path_distance.resize(n, cap_p),
+            None => {
+                self.path_distance.resize(n, cap_p);
+                self.path_progress.clear();
+                self.path_progress.resize(n, 0.0);
+            }
         }
 
         // Weighted per-step cost.
@@ -294,19 +389,6 @@ impl CriticFields {
         (inv as f32, u as f32, v as f32)
     }
 
-    /// Whether world `(wx, wy)` is a usable path target: a footprint there touches no
-    /// lethal cell and the hazard cost is at most `hazard_limit` (`true` off the window,
-    /// where nothing is known).
-    pub fn path_target_ok(&self, wx: f64, wy: f64, hazard_limit: f32) -> bool {
-        let u = (wx - self.origin.0) / self.resolution - self.x0 as f64;
-        let v = (wy - self.origin.1) / self.resolution - self.y0 as f64;
-        if !(u >= 0.0 && v >= 0.0 && u < self.width as f64 && v < self.height as f64) {
-            return true;
-        }
-        let k = v as usize * self.width + u as usize;
-        self.collide[k] == 0 && self.hazard[k] <= hazard_limit
-    }
-
     /// All components at window coordinates `(u, v)` (bilinear, collision by nearest cell).
     pub fn sample(&self, u: f32, v: f32) -> FieldSample {
         // Off the window (never reached by a rollout, the window covers the reach): a
@@ -316,6 +398,7 @@ impl CriticFields {
             hazard_powered: 0.0,
             path_distance: 0.0,
             clearance: 0.0,
+            progress: 0.0,
             collides: true,
         };
         if !(u >= 0.0 && v >= 0.0) {
@@ -339,6 +422,7 @@ impl CriticFields {
             hazard_powered: bilinear(&self.hazard_powered),
             path_distance: bilinear(&self.path_distance),
             clearance: bilinear(&self.clearance),
+            progress: self.path_progress[near],
             collides: self.collide[near] != 0,
         }
     }

@@ -11,7 +11,7 @@ use super::error::ControlError;
 use super::fields::{CostGridRef, CriticFields, FieldParams, PathSeeder};
 use super::model::{ChannelBounds, Command, Pose, RobotState, clamp_to_box, limit_command};
 use super::noise::{CHUNK_SAMPLES, chunk_rng};
-use super::path::{project, rasterize, validate_path, walk};
+use super::path::{project, rasterize, validate_path};
 use super::rollout::{RolloutPlan, rollout_chunk};
 
 /// Largest |w * dt| for which rollouts use the small-angle rotation instead of `sin_cos`.
@@ -165,7 +165,7 @@ impl Mppi {
         let robot = (state.x, state.y);
         let to_goal = (goal.0 - state.x).hypot(goal.1 - state.y);
         let lookahead =
-            cr.path_lookahead.unwrap_or(1.75 * cfg.velocity.vx_max * cfg.dt * cfg.steps as f64);
+            cr.path_lookahead.unwrap_or(cfg.velocity.vx_max * cfg.dt * cfg.steps as f64);
         let projection = project(path, robot, lookahead);
         let active = ActiveCritics {
             path_align: projection.is_some()
@@ -198,13 +198,13 @@ impl Mppi {
             clearance_weight: weights.clearance,
         };
         let seed_step = cost.geometry().resolution * 0.5;
-        let seeder = |bounds: [f64; 4], mark: &mut dyn FnMut(f64, f64)| {
+        let seeder = |bounds: [f64; 4], mark: &mut dyn FnMut(f64, f64, f64)| {
             if let Some(p) = projection {
                 rasterize(path, p.segment, p.point, bounds, seed_step, &mut *mark);
             }
         };
         let seeder_ref: Option<PathSeeder<'_>> =
-            if active.path_align { Some(&seeder) } else { None };
+            if active.path_align || active.path_follow { Some(&seeder) } else { None };
         self.fields.build(cost, robot, &params, seeder_ref)?;
         let weights = FieldWeights {
             path: if self.fields.path_align_active { weights.path } else { 0.0 },
@@ -221,24 +221,6 @@ impl Mppi {
         let gamma_scale =
             sd.map(|s| if s > 0.0 { (cfg.gamma / f64::from(s * s)) as f32 } else { 0.0 });
         let (inv_res, off_u, off_v) = self.fields.offsets(robot);
-        // The follow target moves further along the path while it is not a usable target
-        // (footprint touching a lethal cell, or hazard above the threshold), up to the
-        // horizon's reach.
-        let follow = match projection {
-            Some(p) => {
-                let step = cost.geometry().resolution;
-                let mut extra = 0.0;
-                let mut target = p.lookahead_point;
-                let limit = cr.path_hazard_threshold as f32;
-                while !self.fields.path_target_ok(target.0, target.1, limit) && extra < cfg.reach()
-                {
-                    extra += step;
-                    target = walk(path, p.segment, p.point, lookahead + extra);
-                }
-                target
-            }
-            None => (0.0, 0.0),
-        };
         let plan = RolloutPlan {
             steps: cfg.steps,
             holonomic: self.channels == 3,
@@ -262,7 +244,7 @@ impl Mppi {
             } else {
                 0.0
             },
-            follow: ((follow.0 - state.x) as f32, (follow.1 - state.y) as f32),
+            progress_cap: lookahead as f32,
             follow_weight: if active.path_follow { cr.path_follow_weight as f32 } else { 0.0 },
             smooth_weight: (cr.smoothness_weight * per_step) as f32,
             inv_step: bounds.step.map(|s| 1.0 / s),
@@ -364,6 +346,17 @@ impl Mppi {
         self.nominal[t - 1] = self.optimal[t - 1];
         self.previous = Some(cmd);
         self.iteration += 1;
+        tracing::trace!(
+            iteration = self.iteration,
+            v = cmd.v,
+            vy = cmd.vy,
+            w = cmd.w,
+            min_cost = stats.min,
+            effective_samples = stats.effective_samples,
+            collision_free = stats.collision_free_samples,
+            path_align = self.fields.path_align_active,
+            "mppi step"
+        );
         Ok(ControlOutput { cmd, optimal_trajectory, stats })
     }
 }

@@ -66,32 +66,37 @@ pub fn walk(path: &[(f64, f64)], segment: usize, from: (f64, f64), length: f64) 
     at
 }
 
-/// Calls `mark(x, y)` at world points along the path from `from` (on segment `segment`)
-/// to its end, at most `step` metres apart, for the parts inside the box
-/// `[x0, x1] x [y0, y1]` (segments are clipped first, so long segments cost nothing).
+/// Calls `mark(x, y, s)` at world points along the path from `from` (on segment
+/// `segment`) to its end, at most `step` metres apart, with `s` the arc length from `from`,
+/// for the parts inside the box `[x0, y0, x1, y1]` (segments are clipped first, so long
+/// segments cost nothing).
 pub fn rasterize(
     path: &[(f64, f64)],
     segment: usize,
     from: (f64, f64),
     bounds: [f64; 4],
     step: f64,
-    mut mark: impl FnMut(f64, f64),
+    mut mark: impl FnMut(f64, f64, f64),
 ) {
     let mut at = from;
     if path.len() == 1 {
         if inside(at, bounds) {
-            mark(at.0, at.1);
+            mark(at.0, at.1, 0.0);
         }
         return;
     }
+    let mut s_at = 0.0;
     for next in path.iter().skip(segment + 1) {
         if let Some((a, b)) = clip(at, *next, bounds) {
-            let n = (dist(a, b) / step).ceil() as usize;
+            let s_a = s_at + dist(at, a);
+            let len = dist(a, b);
+            let n = (len / step).ceil() as usize;
             for k in 0..=n {
                 let t = if n == 0 { 0.0 } else { k as f64 / n as f64 };
-                mark(a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t);
+                mark(a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t, s_a + len * t);
             }
         }
+        s_at += dist(at, *next);
         at = *next;
     }
 }
@@ -161,8 +166,14 @@ mod tests {
     fn rasterisation_touches_every_cell_on_a_diagonal_and_clips() {
         let mut cells = std::collections::BTreeSet::new();
         let path = [(0.05, 0.05), (1.05, 1.05), (1e9, 1.05)];
-        rasterize(&path, 0, (0.05, 0.05), [0.0, 0.0, 2.0, 2.0], 0.05, |x, y| {
+        rasterize(&path, 0, (0.05, 0.05), [0.0, 0.0, 2.0, 2.0], 0.05, |x, y, s| {
             assert!((0.0..=2.0).contains(&x) && (0.0..=2.0).contains(&y));
+            let along = if x <= 1.05 + 1e-9 {
+                (x - 0.05) * std::f64::consts::SQRT_2
+            } else {
+                2f64.sqrt() + x - 1.05
+            };
+            assert!((s - along).abs() < 1e-9, "arc length {s} at ({x}, {y}), expected {along}");
             cells.insert(((x / 0.1).floor() as i64, (y / 0.1).floor() as i64));
         });
         for i in 0..=10 {

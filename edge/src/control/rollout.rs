@@ -36,8 +36,9 @@ pub(crate) struct RolloutPlan<'a> {
     pub goal_weight: f32,
     pub goal_yaw: f32,
     pub heading_weight: f32,
-    /// Lookahead path point relative to the robot, terminal weight (0 = inactive).
-    pub follow: (f32, f32),
+    /// Path following: `follow_weight * (progress_cap - min(progress, progress_cap))` of
+    /// the rollout's last point (0 weight = inactive).
+    pub progress_cap: f32,
     pub follow_weight: f32,
     pub smooth_weight: f32,
     /// 1 / (acceleration step) per channel.
@@ -133,6 +134,8 @@ fn rollout_block<const HOLO: bool>(
     let dt = plan.dt;
     let (s0, c0) = plan.yaw0.sin_cos();
     let (width, stage_f, collide) = (fields.width, &fields.stage[..], &fields.collide[..]);
+    let progress = &fields.path_progress[..];
+    let mut last_near = [0usize; L];
     let (u_max, v_max) = ((fields.width - 1) as f32, (fields.height - 1) as f32);
 
     let mut pv = [plan.previous[0]; L];
@@ -226,6 +229,7 @@ fn rollout_block<const HOLO: bool>(
             d[l] = stage_f[i + width + 1];
             let near = i + usize::from(fx[l] >= 0.5) + if fy[l] >= 0.5 { width } else { 0 };
             hits[l] += u32::from(collide[near] != 0 || !inside[l]);
+            last_near[l] = if inside[l] { near } else { usize::MAX };
         }
         for l in 0..L {
             let top = a[l] + fx[l] * (bb[l] - a[l]);
@@ -245,7 +249,8 @@ fn rollout_block<const HOLO: bool>(
         }
     }
     for l in 0..n {
-        let follow = dist(x[l] - plan.follow.0, y[l] - plan.follow.1);
+        let reached = if last_near[l] == usize::MAX { 0.0 } else { progress[last_near[l]] };
+        let follow = plan.progress_cap - fmin(reached, plan.progress_cap);
         costs[l] = stage[l]
             + hits[l] as f32 * plan.collision_cost
             + plan.goal_weight * goal[l]
