@@ -22,7 +22,7 @@ use std::time::Instant;
 #[serde(default, deny_unknown_fields)]
 pub struct StageSettings {
     pub model: String,
-    pub temperature: f32,
+    pub temperature: f64,
     pub max_tokens: u32,
     pub response_format: ResponseFormatMode,
 }

@@ -40,7 +40,7 @@ pub struct ChatRequest {
     /// Name and JSON schema of the expected answer (used by `JsonSchema` mode).
     pub schema_name: String,
     pub schema: Value,
-    pub temperature: f32,
+    pub temperature: f64,
     pub max_tokens: u32,
 }
 
