@@ -14,6 +14,9 @@ use super::noise::{CHUNK_SAMPLES, chunk_rng};
 use super::path::{project, rasterize, validate_path};
 use super::rollout::{RolloutPlan, rollout_chunk};
 
+/// Softmax weights (best sample = 1) below this are left out of the weighted average.
+const NEGLIGIBLE_WEIGHT: f32 = 1e-6;
+
 /// Largest |w * dt| for which rollouts use the small-angle rotation instead of `sin_cos`.
 const SMALL_ANGLE: f64 = 0.35;
 
@@ -287,18 +290,24 @@ impl Mppi {
             max = max.max(c);
             sum += f64::from(c);
         }
+        // Samples whose weight is below `NEGLIGIBLE_WEIGHT` (relative to the best, which has
+        // weight 1) are left out of the average: together they weigh less than K x 1e-6 of
+        // it, and the result stays a convex combination of feasible sequences.
         let inv_temp = (1.0 / cfg.temperature) as f32;
-        let (mut wsum, mut wsq) = (0.0f64, 0.0f64);
+        let (mut wsum, mut wsq, mut kept) = (0.0f64, 0.0f64, 0.0f64);
         for (w, &c) in self.weights.iter_mut().zip(&self.costs) {
             *w = (-(c - min) * inv_temp).exp();
             wsum += f64::from(*w);
             wsq += f64::from(*w) * f64::from(*w);
+            if *w >= NEGLIGIBLE_WEIGHT {
+                kept += f64::from(*w);
+            }
         }
-        let norm = (1.0 / wsum) as f32;
+        let norm = (1.0 / kept) as f32;
         self.average.fill(0.0);
         for (w, seq) in self.weights.iter().zip(self.controls.chunks_exact(per_sample)) {
-            let w = *w * norm;
-            if w > 0.0 {
+            if *w >= NEGLIGIBLE_WEIGHT {
+                let w = *w * norm;
                 for (a, &u) in self.average.iter_mut().zip(seq) {
                     *a += w * u;
                 }

@@ -227,9 +227,10 @@ fn rollout_block<const HOLO: bool>(
             bb[l] = stage_f[i + 1];
             cc[l] = stage_f[i + width];
             d[l] = stage_f[i + width + 1];
-            let near = i + usize::from(fx[l] >= 0.5) + if fy[l] >= 0.5 { width } else { 0 };
-            hits[l] += u32::from(collide[near] != 0 || !inside[l]);
-            last_near[l] = if inside[l] { near } else { usize::MAX };
+            // Branch-free: which neighbour is nearest is a coin flip per point.
+            let near = i + usize::from(fx[l] >= 0.5) + width * usize::from(fy[l] >= 0.5);
+            hits[l] += u32::from((collide[near] != 0) | !inside[l]);
+            last_near[l] = near;
         }
         for l in 0..L {
             let top = a[l] + fx[l] * (bb[l] - a[l]);
@@ -249,7 +250,7 @@ fn rollout_block<const HOLO: bool>(
         }
     }
     for l in 0..n {
-        let reached = if last_near[l] == usize::MAX { 0.0 } else { progress[last_near[l]] };
+        let reached = if inside[l] { progress[last_near[l]] } else { 0.0 };
         let follow = plan.progress_cap - fmin(reached, plan.progress_cap);
         costs[l] = stage[l]
             + hits[l] as f32 * plan.collision_cost
