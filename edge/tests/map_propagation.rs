@@ -218,3 +218,57 @@ fn fusion_takes_the_max_of_obstacle_hazard_and_experience() {
     assert_eq!(changed.len(), nonzero, "every raised cell is reported once");
     assert!(engine.take_changes().0.is_empty());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// The planning grid is max(fused, inflation) with inflation from the nearest
+    /// obstacle: lethal within the inscribed radius, 0.99 exp(-k (d - r)) out to the
+    /// inflation radius.
+    #[test]
+    fn planning_grid_inflates_obstacles_like_brute_force(
+        width in 8usize..40,
+        height in 8usize..40,
+        obstacles in prop::collection::vec((0usize..40, 0usize..40), 0..12),
+        inscribed in 0.0f64..0.3,
+        extra in 0.0f64..0.4,
+        k in 0.0f64..12.0,
+    ) {
+        let resolution = 0.05;
+        let mut cells = vec![lac_edge::map::obstacle::PRIOR_FREE; width * height];
+        for &(x, y) in &obstacles {
+            cells[(y % height) * width + x % width] = lac_edge::map::obstacle::PRIOR_OCCUPIED;
+        }
+        let prior = lac_edge::map::PriorMap { width, height, resolution, origin: [0.0, 0.0, 0.0], cells: cells.clone() };
+        let mut config = MapConfig::default();
+        config.inflation.inscribed_radius_m = inscribed;
+        config.inflation.inflation_radius_m = inscribed + extra;
+        config.inflation.cost_scaling_factor = k;
+        let geometry = GridGeometry::new(width, height, resolution, 0.0, 0.0);
+        let engine = CostMapEngine::with_geometry(config, geometry, Some(prior)).unwrap();
+        for y in 0..height {
+            for x in 0..width {
+                let mut best = f64::INFINITY;
+                for oy in 0..height {
+                    for ox in 0..width {
+                        if cells[oy * width + ox] == lac_edge::map::obstacle::PRIOR_OCCUPIED {
+                            let d = ((x as f64 - ox as f64).powi(2) + (y as f64 - oy as f64).powi(2)).sqrt() * resolution;
+                            best = best.min(d);
+                        }
+                    }
+                }
+                let reach = (inscribed + extra).max(inscribed);
+                let inflation = if best <= inscribed * (1.0 + 1e-9) {
+                    1.0
+                } else if best <= reach * (1.0 + 1e-9) {
+                    0.99 * (-k * (best - inscribed)).exp()
+                } else {
+                    0.0
+                };
+                let got = f64::from(engine.planning_cost()[y * width + x]);
+                let fused = f64::from(engine.fused()[y * width + x]);
+                prop_assert!((got - inflation.max(fused)).abs() <= 1e-5, "cell {},{}: {} vs {}", x, y, got, inflation);
+            }
+        }
+    }
+}

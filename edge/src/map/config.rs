@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::MapError;
+use super::inflation::InflationConfig;
 
 /// Everything the map engine needs to know; loadable from TOML (`[map]` section).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -23,6 +24,8 @@ pub struct MapConfig {
     pub hazard: HazardConfig,
     pub gaussian: GaussianConfig,
     pub experience: ExperienceConfig,
+    /// Obstacle inflation of the planning grid.
+    pub inflation: InflationConfig,
 }
 
 impl Default for MapConfig {
@@ -38,6 +41,7 @@ impl Default for MapConfig {
             hazard: HazardConfig::default(),
             gaussian: GaussianConfig::default(),
             experience: ExperienceConfig::default(),
+            inflation: InflationConfig::default(),
         }
     }
 }
@@ -305,6 +309,19 @@ impl MapConfig {
             ));
         }
         positive_finite("map.experience.truncation_sigmas", self.experience.truncation_sigmas)?;
+        let i = &self.inflation;
+        if !(i.inscribed_radius_m.is_finite() && i.inscribed_radius_m >= 0.0) {
+            return Err(bad("map.inflation.inscribed_radius_m", "must be >= 0".into()));
+        }
+        if !(i.inflation_radius_m.is_finite()
+            && i.inflation_radius_m >= 0.0
+            && i.inflation_radius_m < 10.0)
+        {
+            return Err(bad("map.inflation.inflation_radius_m", "must be in 0..10 m".into()));
+        }
+        if !(i.cost_scaling_factor.is_finite() && i.cost_scaling_factor >= 0.0) {
+            return Err(bad("map.inflation.cost_scaling_factor", "must be >= 0".into()));
+        }
         Ok(())
     }
 }

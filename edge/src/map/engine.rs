@@ -7,6 +7,7 @@ use super::error::MapError;
 use super::experience::{EventGaussian, ExperienceLayer};
 use super::grid::{CellRect, GridGeometry};
 use super::hazard::{HazardLayer, LabelTable};
+use super::inflation::Inflation;
 use super::obstacle::{ObstacleLayer, walk_ray};
 use super::prior::PriorMap;
 use super::projection::{Anxiety, DepthFrame, FrameObservation, HazardMasks, Projector};
@@ -38,6 +39,9 @@ pub struct CostMapEngine {
     propagator: Propagator,
     hazard_cost: Vec<f32>,
     fused: Vec<f32>,
+    inflation: Inflation,
+    inflated: Vec<f32>,
+    planning: Vec<f32>,
     prior: Option<PriorMap>,
     projector: Projector,
     observation: FrameObservation,
@@ -81,6 +85,9 @@ impl CostMapEngine {
             labels: LabelTable::default(),
             hazard_cost: vec![0.0; n],
             fused: vec![0.0; n],
+            inflation: Inflation::new(&config.inflation, geometry.resolution),
+            inflated: vec![0.0; n],
+            planning: vec![0.0; n],
             prior,
             projector: Projector::default(),
             observation: FrameObservation::default(),
@@ -95,7 +102,7 @@ impl CostMapEngine {
         };
         if engine.prior.is_some() {
             engine.sample_prior(geometry.full_rect());
-            engine.fuse(geometry.full_rect());
+            engine.refresh(CellRect::default(), geometry.full_rect());
         }
         Ok(engine)
     }
@@ -140,6 +147,11 @@ impl CostMapEngine {
     /// The fused navigation cost in [0, 1]; 1 = obstacle.
     pub fn fused(&self) -> &[f32] {
         &self.fused
+    }
+
+    /// The planner's grid: the fused cost with obstacles inflated by the robot's size.
+    pub fn planning_cost(&self) -> &[f32] {
+        &self.planning
     }
 
     /// Whether a cell's state is known (observed, prior, or carrying cost).
@@ -215,17 +227,27 @@ impl CostMapEngine {
     fn refresh(
         &mut self,
         hazard_changed: CellRect,
-        other_changed: CellRect,
+        obstacle_changed: CellRect,
     ) -> (PropagationStats, CellRect) {
         let (w, h) = (self.geometry.width, self.geometry.height);
         let cost_region = hazard_changed.expand(self.propagator.max_radius(), w, h);
         let stats =
             self.propagator.update(self.hazard.level(), w, h, cost_region, &mut self.hazard_cost);
-        let fuse_region = cost_region.union(&other_changed);
+        let inflation_region = obstacle_changed.expand(self.inflation.radius(), w, h);
+        let obstacle = &self.obstacle;
+        self.inflation.update(
+            |i| obstacle.is_occupied(i),
+            w,
+            h,
+            inflation_region,
+            &mut self.inflated,
+        );
+        let fuse_region = cost_region.union(&inflation_region);
         self.fuse(fuse_region);
         (stats, fuse_region)
     }
 
+    /// Recomputes fused and planning cost inside `rect`, recording planning changes.
     fn fuse(&mut self, rect: CellRect) {
         let w = self.geometry.width;
         for y in rect.y0..rect.y1 {
@@ -236,8 +258,10 @@ impl CostMapEngine {
                     .max(self.hazard_cost[i])
                     .max(self.experience.value[i])
                     .min(1.0);
-                if v != self.fused[i] {
-                    self.fused[i] = v;
+                self.fused[i] = v;
+                let p = v.max(self.inflated[i]);
+                if p != self.planning[i] {
+                    self.planning[i] = p;
                     if !self.change_pending[i] {
                         self.change_pending[i] = true;
                         self.changed.push(i as u32);
@@ -247,7 +271,7 @@ impl CostMapEngine {
         }
     }
 
-    /// Cells whose fused cost changed since the last call (for incremental planning),
+    /// Cells whose planning cost changed since the last call (for incremental planning),
     /// and whether the window moved in between (then every cell index changed meaning).
     pub fn take_changes(&mut self) -> (Vec<u32>, bool) {
         for &c in &self.changed {
@@ -310,6 +334,9 @@ impl CostMapEngine {
             full,
             &mut self.hazard_cost,
         );
+        let obstacle = &self.obstacle;
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        self.inflation.update(|i| obstacle.is_occupied(i), w, h, full, &mut self.inflated);
         self.fuse(full);
         stats
     }
@@ -358,6 +385,8 @@ impl CostMapEngine {
         shift_grid(&mut self.experience.value, w, h, dx, dy, 0.0);
         shift_grid(&mut self.hazard_cost, w, h, dx, dy, 0.0);
         shift_grid(&mut self.fused, w, h, dx, dy, 0.0);
+        shift_grid(&mut self.inflated, w, h, dx, dy, 0.0);
+        shift_grid(&mut self.planning, w, h, dx, dy, 0.0);
         self.change_pending.fill(false);
         self.changed.clear();
         self.recentered = true;
@@ -371,6 +400,12 @@ impl CostMapEngine {
         // exposed cells may receive cost from cells that stayed: recompute both bands.
         for rect in shift_dirty_bands(w, h, dx, dy, r) {
             self.propagator.update(self.hazard.level(), w, h, rect, &mut self.hazard_cost);
+            self.fuse(rect);
+        }
+        let ri = self.inflation.radius();
+        for rect in shift_dirty_bands(w, h, dx, dy, ri) {
+            let obstacle = &self.obstacle;
+            self.inflation.update(|i| obstacle.is_occupied(i), w, h, rect, &mut self.inflated);
             self.fuse(rect);
         }
         for rect in exposed {

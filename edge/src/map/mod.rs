@@ -10,6 +10,7 @@ pub mod experience;
 pub mod export;
 pub mod grid;
 pub mod hazard;
+pub mod inflation;
 pub mod obstacle;
 pub mod prior;
 pub mod projection;
@@ -23,6 +24,7 @@ pub use error::MapError;
 pub use experience::EventGaussian;
 pub use grid::{CellRect, GridGeometry};
 pub use hazard::{LabelTable, NO_LABEL};
+pub use inflation::InflationConfig;
 pub use prior::PriorMap;
 pub use projection::{
     Anxiety, DepthFrame, DepthPixels, HazardMasks, MaskedHazard, PinholeIntrinsics,
