@@ -149,3 +149,64 @@ pub fn free_port() -> u16 {
 
 pub const REASONER_OK: &str = r#"{"description":"A corridor with a door.","object_list":["closed door","wall"],"hazard_reasoning":"The closed door may swing open into the corridor.","hazardous_objects":["closed door","Wet floor sign"]}"#;
 pub const EVALUATOR_OK: &str = r#"{"evaluations":[{"label":"closed door","anxiety_reasoning":"It may open into me.","anxiety_score":2},{"label":"wet floor sign","anxiety_reasoning":"I may slip.","anxiety_score":"3"}]}"#;
+
+/// A cloud config for tests: zenoh peer listening on `zenoh_port` (multicast off),
+/// HTTP on a free loopback port, the report log in `dir`.
+pub fn cloud_config(zenoh_port: u16, dir: &std::path::Path) -> lac_cloud::config::CloudConfig {
+    let mut config = lac_cloud::config::CloudConfig::default();
+    config.zenoh = lac_shared::ZenohSettings::peer(&[&format!("tcp/127.0.0.1:{zenoh_port}")], &[]);
+    config.http.listen = "127.0.0.1:0".parse().unwrap();
+    config.store.dir = dir.join("reports");
+    config.service.cloud_id = "test-cloud".into();
+    config.service.shutdown_grace_ms = 5_000;
+    config
+}
+
+/// A zenoh peer that connects to the cloud at `zenoh_port` (multicast off).
+pub async fn edge_session(zenoh_port: u16) -> zenoh::Session {
+    let settings = lac_shared::ZenohSettings::peer(&[], &[&format!("tcp/127.0.0.1:{zenoh_port}")]);
+    zenoh::open(settings.to_config().unwrap()).await.unwrap()
+}
+
+/// Waits until the cloud's liveliness token is visible from `session`.
+pub async fn wait_for_cloud(session: &zenoh::Session) {
+    let keys = lac_shared::KeySpace::default();
+    for _ in 0..100 {
+        let replies = session.liveliness().get(keys.health_cloud_wildcard()).await.unwrap();
+        if replies.recv_async().await.is_ok() {
+            return;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    panic!("the cloud's liveliness token never appeared");
+}
+
+/// Queries `lac/cloud/reason/{robot}`; `Ok(Some(report))`, `Err(error payload)`, or
+/// `Ok(None)` when no reply came (cloud unavailable).
+pub async fn query_reason(
+    session: &zenoh::Session,
+    keyframe: &KeyframeRequest,
+    timeout: Duration,
+) -> Result<Option<lac_shared::HazardReport>, String> {
+    let keys = lac_shared::KeySpace::default();
+    let key = keys.reason(&lac_shared::RobotId::new(keyframe.robot_id.clone()).unwrap());
+    query_raw(session, &key, keyframe.encode().unwrap(), timeout).await
+}
+
+pub async fn query_raw(
+    session: &zenoh::Session,
+    key: &str,
+    payload: Vec<u8>,
+    timeout: Duration,
+) -> Result<Option<lac_shared::HazardReport>, String> {
+    let replies = session.get(key).payload(payload).timeout(timeout).await.unwrap();
+    match replies.recv_async().await {
+        Err(_) => Ok(None),
+        Ok(reply) => match reply.result() {
+            Ok(sample) => {
+                Ok(Some(lac_shared::HazardReport::from_json(&sample.payload().to_bytes()).unwrap()))
+            }
+            Err(error) => Err(String::from_utf8_lossy(&error.payload().to_bytes()).into_owned()),
+        },
+    }
+}
