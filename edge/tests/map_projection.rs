@@ -490,3 +490,36 @@ fn npy_layers_are_written_row_by_y() {
     assert_eq!((h, w), (3, 7));
     assert_eq!(back, data);
 }
+
+#[test]
+fn snapshots_restore_the_same_map_and_reject_corruption() {
+    let (depth, _, which, cam) = hazard_scene();
+    let mut e = engine(MapConfig::default());
+    let label = e.labels_mut().intern("chair with a seated person");
+    let masks = box_masks(&which, &[MaskedHazard { label_id: label, anxiety: Anxiety::Level(3) }]);
+    for _ in 0..3 {
+        e.integrate_frame(&frame(&depth, cam), Some(&masks)).unwrap();
+    }
+    e.add_event(lac_edge::map::EventGaussian::isotropic(0.5, 0.5, 0.2, 0.7)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("edge").join("map.snap");
+    e.snapshot().write_atomic(&path).unwrap();
+    let restored = CostMapEngine::restore(
+        MapConfig::default(),
+        lac_edge::map::MapSnapshot::read(&path).unwrap(),
+        None,
+    )
+    .unwrap();
+    assert_eq!(restored.hazard().level(), e.hazard().level());
+    assert_eq!(restored.hazard().labels(), e.hazard().labels());
+    assert_eq!(restored.fused(), e.fused());
+    assert_eq!(restored.planning_cost(), e.planning_cost());
+    assert_eq!(restored.labels().names(), e.labels().names());
+    // Truncated or foreign files are errors naming the file, never a panic.
+    let bytes = std::fs::read(&path).unwrap();
+    for cut in [0, 4, 8, 20, bytes.len() / 2, bytes.len() - 1] {
+        std::fs::write(&path, &bytes[..cut]).unwrap();
+        let err = lac_edge::map::MapSnapshot::read(&path).unwrap_err().to_string();
+        assert!(err.contains("map.snap"), "{err}");
+    }
+}

@@ -12,6 +12,7 @@ use super::obstacle::{ObstacleLayer, walk_ray};
 use super::prior::PriorMap;
 use super::projection::{Anxiety, DepthFrame, FrameObservation, HazardMasks, Projector};
 use super::propagate::{PropagationStats, Propagator};
+use super::snapshot::MapSnapshot;
 
 /// What one update did.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -423,6 +424,46 @@ impl CostMapEngine {
                 self.obstacle.prior[y * self.geometry.width + x] = prior.sample(wx, wy);
             }
         }
+    }
+
+    /// What the map remembers, for a crash-safe snapshot.
+    pub fn snapshot(&self) -> MapSnapshot {
+        MapSnapshot {
+            geometry: self.geometry,
+            labels: self.labels.names().to_vec(),
+            hazard_level: self.hazard.level.clone(),
+            hazard_label: self.hazard.label.clone(),
+            hazard_accepted: self.hazard.accepted.clone(),
+            obstacle_log_odds: self.obstacle.log_odds.clone(),
+            obstacle_observed: self.obstacle.observed.clone(),
+            events: self.experience.events().to_vec(),
+        }
+    }
+
+    /// An engine holding a snapshot's memory, with derived layers rebuilt.
+    pub fn restore(
+        config: MapConfig,
+        snapshot: MapSnapshot,
+        prior: Option<PriorMap>,
+    ) -> Result<Self, MapError> {
+        snapshot.validate()?;
+        let mut engine = Self::with_geometry(config, snapshot.geometry, prior)?;
+        for name in &snapshot.labels {
+            engine.labels.intern(name);
+        }
+        engine.hazard.level = snapshot.hazard_level;
+        engine.hazard.label = snapshot.hazard_label;
+        engine.hazard.accepted = snapshot.hazard_accepted;
+        let oc = engine.config.obstacle.occupied_log_odds;
+        engine.obstacle.occupied = snapshot.obstacle_log_odds.iter().map(|&l| l > oc).collect();
+        engine.obstacle.log_odds = snapshot.obstacle_log_odds;
+        engine.obstacle.observed = snapshot.obstacle_observed;
+        for event in snapshot.events {
+            engine.experience.add(&engine.geometry, event)?;
+        }
+        engine.rebuild();
+        engine.take_changes();
+        Ok(engine)
     }
 
     /// Anxiety levels as floats (0..3) for export.

@@ -15,6 +15,7 @@ pub mod obstacle;
 pub mod prior;
 pub mod projection;
 pub mod propagate;
+pub mod snapshot;
 
 pub use config::{
     ForgettingPolicy, GaussianConfig, HazardConfig, MapConfig, PropagationAlgorithm, SigmaMethod,
@@ -29,3 +30,4 @@ pub use prior::PriorMap;
 pub use projection::{
     Anxiety, DepthFrame, DepthPixels, HazardMasks, MaskedHazard, PinholeIntrinsics,
 };
+pub use snapshot::MapSnapshot;
