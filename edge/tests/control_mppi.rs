@@ -82,11 +82,9 @@ fn holonomic_model_reaches_goal_and_respects_limits() {
     assert!(run.limit_violations.is_empty(), "{:?}", &run.limit_violations[..1]);
 }
 
-/// Centre of the hazard blob: 0.12 m off the straight line, which crosses it at 0.83 of
-/// its peak. (Exactly head-on is a saddle: left and right detours cost the same and their
-/// average is the straight line; there the planner's path, which avoids the blob, is what
-/// breaks the tie.)
-const BLOB: (f64, f64) = (4.0, 2.12);
+/// Centre of the hazard blob: on the straight reference line, so the line crosses its peak
+/// head-on (the symmetric case, where left and right detours cost the same).
+const BLOB: (f64, f64) = (4.0, 2.0);
 const BLOB_PEAK: f64 = 0.9;
 const BLOB_SIGMA: f64 = 0.3;
 
@@ -126,9 +124,50 @@ fn hazard_critic_steers_around_a_cost_blob_on_the_path() {
             "seed {seed}: without the hazard critic the robot did not reach the goal"
         );
         assert!(
-            ignoring.max_cost > 0.6 * straight_line_peak,
+            ignoring.max_cost > 0.8 * straight_line_peak,
             "seed {seed}: without the hazard critic the robot should drive through, max cost {:.3}",
             ignoring.max_cost
         );
     }
+}
+
+/// Final (distance to goal, |heading error|) after 300 periods towards a goal 1.2 m ahead
+/// that asks for a quarter turn.
+fn final_pose_error(
+    model: lac_edge::control::MotionModel,
+    heading_weight: f64,
+    seed: u64,
+) -> (f64, f64) {
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
+    let world = World::open(4.0, 3.0, 0.05);
+    let mut cfg = test_config(400);
+    cfg.model = model;
+    cfg.critics.goal_heading_weight = heading_weight;
+    let mut mppi = Mppi::new(cfg.clone(), seed).unwrap();
+    let grid = world.grid();
+    let goal = (2.2, 1.5, Some(FRAC_PI_2));
+    let mut s = RobotState::new(1.0, 1.5, 0.0);
+    for _ in 0..300 {
+        let out = mppi.compute(s, &grid, &[], goal).unwrap();
+        s = control_support::integrate(s, out.cmd, cfg.dt);
+    }
+    let yaw_error = ((s.yaw - FRAC_PI_2 + PI).rem_euclid(TAU) - PI).abs();
+    ((s.x - goal.0).hypot(s.y - goal.1), yaw_error)
+}
+
+#[test]
+fn goal_heading_critic_turns_the_robot_to_the_goal_yaw() {
+    use lac_edge::control::MotionModel;
+    let weight = lac_edge::control::MppiConfig::default().critics.goal_heading_weight;
+    for model in [MotionModel::Unicycle, MotionModel::Holonomic] {
+        for seed in 1..=2 {
+            let (d, yaw) = final_pose_error(model, weight, seed);
+            assert!(
+                d < 0.2 && yaw < 0.15,
+                "{model:?} seed {seed}: {d:.3} m, {yaw:.3} rad from the goal pose"
+            );
+        }
+    }
+    let (_, yaw) = final_pose_error(MotionModel::Unicycle, 0.0, 1);
+    assert!(yaw > 0.5, "without the heading critic the yaw error should stay large, got {yaw:.3}");
 }
