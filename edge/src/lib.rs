@@ -2,6 +2,7 @@
 //! fused navigation cost map, plans on it and drives the robot.
 
 pub mod control;
+pub mod core;
 pub mod map;
 pub mod perceive;
 pub mod plan;

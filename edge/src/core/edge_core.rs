@@ -1,0 +1,554 @@
+//! The deterministic edge core: frames, hazard reports, cloud-link changes and goals
+//! go in with the time `now`; cost maps, velocity commands, keyframe requests and
+//! status come out. It never reads a clock for decisions and never touches a socket.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use lac_shared::{
+    ActiveHazards, CloudLink, CostMapMsg, EdgeStatus, Goal, HazardReport, KeyframeRequest, Pose2,
+    RgbdFrame, VelocityCommand,
+};
+use tracing::{debug, warn};
+
+use super::config::{EdgeConfig, EdgeConfigError};
+use super::convert::{base_pose2, costmap_message, depth_frame, keyframe_jpeg};
+use super::rates::RateMeter;
+use crate::control::{ControlError, CostGridRef, Mppi, RobotState};
+use crate::map::GridGeometry;
+use crate::map::{Anxiety, CostMapEngine, HazardMasks, MapError, MapSnapshot, MaskedHazard};
+use crate::perceive::{HazardQuery, PerceiveError, Segmenter};
+use crate::plan::{DStarLite, PlanOutcome};
+
+/// Why the core rejected an input.
+#[derive(Debug, thiserror::Error)]
+pub enum CoreError {
+    #[error(transparent)]
+    Config(#[from] EdgeConfigError),
+    #[error("frame rejected: {0}")]
+    Map(#[from] MapError),
+    #[error("segmentation failed: {0}")]
+    Perceive(#[from] PerceiveError),
+    #[error("control failed: {0}")]
+    Control(#[from] ControlError),
+    #[error("report rejected: {0}")]
+    Report(String),
+}
+
+/// Everything one frame produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameOutput {
+    pub cmd: VelocityCommand,
+    /// The fused cost map, every `costmap_every_n_frames` frames.
+    pub costmap: Option<CostMapMsg>,
+    /// A keyframe to send to the cloud now.
+    pub keyframe: Option<KeyframeRequest>,
+    pub plan: PlanState,
+    /// Hazard masks found in this frame: (label, pixel count).
+    pub masks: Vec<(String, usize)>,
+}
+
+/// Planner state after a frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum PlanState {
+    #[default]
+    NoGoal,
+    Reached,
+    NoPath,
+    Following {
+        cost: f64,
+        /// Path in world coordinates, robot first.
+        path: Vec<(f64, f64)>,
+    },
+}
+
+struct ActiveReport {
+    report: HazardReport,
+    received_at: f64,
+}
+
+struct InFlight {
+    seq: u64,
+    sent_at: f64,
+}
+
+/// The edge's state machine for one robot.
+pub struct EdgeCore {
+    config: EdgeConfig,
+    segmenter: Box<dyn Segmenter>,
+    map: Option<CostMapEngine>,
+    planner: Option<DStarLite>,
+    mppi: Mppi,
+    goal: Option<Goal>,
+    report: Option<ActiveReport>,
+    queries: Vec<HazardQuery>,
+    previous_labels: Vec<String>,
+    in_flight: Option<InFlight>,
+    last_keyframe_at: Option<f64>,
+    cloud_link: CloudLink,
+    last_replan_at: Option<f64>,
+    last_cmd: VelocityCommand,
+    frames: u64,
+    frame_rate: RateMeter,
+    costmap_rate: RateMeter,
+    counters: BTreeMap<String, u64>,
+    stage_ms: BTreeMap<String, f64>,
+    last_stamp: f64,
+    restored: Option<MapSnapshot>,
+}
+
+impl EdgeCore {
+    pub fn new(config: EdgeConfig, segmenter: Box<dyn Segmenter>) -> Result<Self, CoreError> {
+        config.validate()?;
+        let mppi = Mppi::new(config.controller.clone(), config.seed)?;
+        Ok(Self {
+            segmenter,
+            map: None,
+            planner: None,
+            mppi,
+            goal: None,
+            report: None,
+            queries: Vec::new(),
+            previous_labels: Vec::new(),
+            in_flight: None,
+            last_keyframe_at: None,
+            cloud_link: CloudLink::Unknown,
+            last_replan_at: None,
+            last_cmd: VelocityCommand::stop(0.0),
+            frames: 0,
+            frame_rate: RateMeter::new(2.0),
+            costmap_rate: RateMeter::new(2.0),
+            counters: BTreeMap::new(),
+            stage_ms: BTreeMap::new(),
+            last_stamp: 0.0,
+            restored: None,
+            config,
+        })
+    }
+
+    pub fn config(&self) -> &EdgeConfig {
+        &self.config
+    }
+
+    /// The map, once the first frame has placed it.
+    pub fn map(&self) -> Option<&CostMapEngine> {
+        self.map.as_ref()
+    }
+
+    pub fn map_mut(&mut self) -> Option<&mut CostMapEngine> {
+        self.map.as_mut()
+    }
+
+    /// Restores hazard memory from a snapshot; applied when the first frame arrives.
+    pub fn restore_snapshot(&mut self, snapshot: MapSnapshot) -> Result<(), CoreError> {
+        snapshot.validate()?;
+        let engine = CostMapEngine::restore(self.config.map.clone(), snapshot, None)?;
+        self.map = Some(engine);
+        self.planner = None;
+        Ok(())
+    }
+
+    /// A snapshot of the map's memory, if a map exists.
+    pub fn snapshot(&self) -> Option<MapSnapshot> {
+        self.map.as_ref().map(CostMapEngine::snapshot).or_else(|| self.restored.clone())
+    }
+
+    fn count(&mut self, name: &str) {
+        *self.counters.entry(name.to_string()).or_default() += 1;
+    }
+
+    /// Counts an input rejected before it reached the core (e.g. a frame that failed to decode).
+    pub fn count_rejected(&mut self, counter: &str) {
+        self.count(counter);
+    }
+
+    pub fn set_goal(&mut self, goal: Goal) {
+        self.goal = Some(goal);
+        self.planner = None;
+        self.mppi.reset();
+    }
+
+    pub fn clear_goal(&mut self) {
+        self.goal = None;
+        self.planner = None;
+    }
+
+    /// The cloud's liveliness token appeared or disappeared.
+    pub fn on_cloud_link(&mut self, up: bool, now: f64) {
+        let link = if up { CloudLink::Up } else { CloudLink::Down };
+        if link != self.cloud_link {
+            debug!(?link, now, "cloud link changed");
+            if link == CloudLink::Down {
+                self.count("cloud_link_lost");
+            }
+        }
+        self.cloud_link = link;
+    }
+
+    /// The keyframe query ended without a report (no cloud answered, or an error).
+    pub fn on_keyframe_failed(&mut self, seq: u64, now: f64, reason: &str) {
+        if self.in_flight.as_ref().is_some_and(|f| f.seq == seq) {
+            self.in_flight = None;
+            self.count("reason_failures");
+            self.cloud_link = CloudLink::Down;
+            warn!(seq, now, reason, "keyframe query failed; keeping the last hazards");
+        }
+    }
+
+    /// A hazard report arrived from the cloud.
+    pub fn on_report(&mut self, report: HazardReport, now: f64) -> Result<(), CoreError> {
+        if let Err(e) = report.validate() {
+            self.count("reports_rejected");
+            return Err(CoreError::Report(e.to_string()));
+        }
+        if report.robot_id != self.config.robot_id {
+            self.count("reports_rejected");
+            return Err(CoreError::Report(format!("report for robot `{}`", report.robot_id)));
+        }
+        if self.in_flight.as_ref().is_some_and(|f| f.seq == report.keyframe_seq) {
+            self.in_flight = None;
+        }
+        if let Some(active) = &self.report {
+            if report.keyframe_seq < active.report.keyframe_seq {
+                self.count("reports_out_of_order");
+                return Ok(());
+            }
+        }
+        self.cloud_link = CloudLink::Up;
+        self.count("reports_applied");
+        // The latest labels apply to every following frame; known labels are rescored.
+        self.queries = report
+            .hazards
+            .iter()
+            .map(|h| HazardQuery { label: h.label.clone(), anxiety: Anxiety::Level(h.anxiety) })
+            .collect();
+        if let Some(map) = self.map.as_mut() {
+            for q in &self.queries {
+                map.rescore_label(&q.label, q.anxiety);
+            }
+        }
+        self.previous_labels = report.labels();
+        self.report = Some(ActiveReport { report, received_at: now });
+        Ok(())
+    }
+
+    /// The labels the segmenter currently looks for.
+    pub fn hazard_queries(&self) -> &[HazardQuery] {
+        &self.queries
+    }
+
+    /// One RGB-D frame: segment, map, plan, control; maybe a keyframe and a cost map.
+    pub fn on_frame(&mut self, frame: &RgbdFrame, now: f64) -> Result<FrameOutput, CoreError> {
+        self.last_stamp = now;
+        let pose = base_pose2(frame);
+        let result = self.process_frame(frame, now, pose);
+        match &result {
+            Ok(_) => {
+                self.frames += 1;
+                self.frame_rate.tick(now);
+            }
+            Err(e) => {
+                self.count("frames_rejected");
+                warn!(error = %e, seq = frame.header.seq, "frame rejected");
+            }
+        }
+        result
+    }
+
+    fn process_frame(
+        &mut self,
+        frame: &RgbdFrame,
+        now: f64,
+        pose: Pose2,
+    ) -> Result<FrameOutput, CoreError> {
+        let t0 = Instant::now();
+        let segmentation = if self.queries.is_empty() {
+            None
+        } else {
+            Some(self.segmenter.segment(frame, &self.queries)?)
+        };
+        let t_segment = t0.elapsed();
+        if self.map.is_none() {
+            let engine = CostMapEngine::new(self.config.map.clone(), pose.x, pose.y)?;
+            self.map = Some(engine);
+        }
+        let Some(map) = self.map.as_mut() else { unreachable_map() };
+        let masks = match &segmentation {
+            Some(seg) if !seg.masks.is_empty() => {
+                let hazards: Vec<(MaskedHazard, &[u8])> = seg
+                    .masks
+                    .iter()
+                    .map(|m| {
+                        let label_id = map.labels_mut().intern(&m.label);
+                        (MaskedHazard { label_id, anxiety: m.anxiety }, m.mask.as_slice())
+                    })
+                    .collect();
+                Some(HazardMasks::merge(seg.width, seg.height, &hazards)?)
+            }
+            _ => None,
+        };
+        if map.follow(pose.x, pose.y).is_some() {
+            self.planner = None;
+        }
+        let t1 = Instant::now();
+        map.integrate_frame(&depth_frame(frame), masks.as_ref())?;
+        let t_map = t1.elapsed();
+
+        let t2 = Instant::now();
+        let plan = self.plan(pose, now);
+        let t_plan = t2.elapsed();
+        let t3 = Instant::now();
+        let cmd = self.control(pose, now, &plan)?;
+        let t_control = t3.elapsed();
+
+        let costmap = if self.frames % u64::from(self.config.costmap_every_n_frames) == 0 {
+            self.costmap_rate.tick(now);
+            self.map.as_ref().map(|m| costmap_message(m, &self.config.robot_id, now, pose))
+        } else {
+            None
+        };
+        let sign_texts: Vec<String> = segmentation
+            .as_ref()
+            .map(|s| s.masks.iter().filter_map(|m| m.text.clone()).collect())
+            .unwrap_or_default();
+        let keyframe = self.maybe_keyframe(frame, now, sign_texts);
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        self.stage_ms.insert("segment".into(), ms(t_segment));
+        self.stage_ms.insert("map".into(), ms(t_map));
+        self.stage_ms.insert("plan".into(), ms(t_plan));
+        self.stage_ms.insert("control".into(), ms(t_control));
+        self.stage_ms.insert("total".into(), ms(t0.elapsed()));
+        let masks = segmentation
+            .map(|s| s.masks.iter().map(|m| (m.label.clone(), m.area())).collect())
+            .unwrap_or_default();
+        Ok(FrameOutput { cmd, costmap, keyframe, plan, masks })
+    }
+
+    fn plan(&mut self, pose: Pose2, now: f64) -> PlanState {
+        let Some(goal) = self.goal else { return PlanState::NoGoal };
+        if (goal.x - pose.x).hypot(goal.y - pose.y) <= self.config.goal_tolerance_m {
+            return PlanState::Reached;
+        }
+        let Some(map) = self.map.as_mut() else { return PlanState::NoPath };
+        let geometry = *map.geometry();
+        let (changes, recentered) = map.take_changes();
+        let costs = map.planning_cost();
+        let clamp_cell = |x: f64, y: f64| {
+            let (fx, fy) = geometry.world_to_cell_f(x, y);
+            (
+                (fx.floor().max(0.0) as usize).min(geometry.width - 1),
+                (fy.floor().max(0.0) as usize).min(geometry.height - 1),
+            )
+        };
+        let lethal = self.config.planner.lethal_cost;
+        let passable = |cell: (usize, usize)| costs[geometry.index(cell.0, cell.1)] < lethal;
+        let snap = |cell: (usize, usize)| {
+            if passable(cell) {
+                Some(cell)
+            } else {
+                nearest_passable(&geometry, costs, cell, lethal, 20)
+            }
+        };
+        let (Some(start), Some(goal_cell)) =
+            (snap(clamp_cell(pose.x, pose.y)), snap(clamp_cell(goal.x, goal.y)))
+        else {
+            self.count("plan_no_free_cell");
+            return PlanState::NoPath;
+        };
+        let due = self.last_replan_at.is_none_or(|t| now - t >= self.config.replan_interval_s);
+        if recentered || self.planner.is_none() {
+            match DStarLite::new(geometry, costs, start, goal_cell, self.config.planner.clone()) {
+                Ok(p) => self.planner = Some(p),
+                Err(e) => {
+                    warn!(error = %e, "planner could not start");
+                    return PlanState::NoPath;
+                }
+            }
+        } else if let Some(planner) = self.planner.as_mut() {
+            let updates: Vec<(usize, f32)> =
+                changes.iter().map(|&c| (c as usize, costs[c as usize])).collect();
+            if let Err(e) = planner.update_costs(&updates) {
+                warn!(error = %e, "planner update failed");
+                self.planner = None;
+                return PlanState::NoPath;
+            }
+            if planner.goal() != goal_cell && planner.set_goal(goal_cell).is_err() {
+                return PlanState::NoPath;
+            }
+            if planner.start() != start && planner.move_start(start).is_err() {
+                return PlanState::NoPath;
+            }
+        }
+        let Some(planner) = self.planner.as_mut() else { return PlanState::NoPath };
+        if due || planner.outcome().is_none() {
+            planner.compute();
+            self.last_replan_at = Some(now);
+            *self.counters.entry("replans".into()).or_default() += 1;
+        }
+        match (planner.outcome(), planner.path_world()) {
+            (Some(PlanOutcome::Found { cost, .. }), Some(mut path)) => {
+                if let Some(last) = path.last_mut() {
+                    *last = (goal.x, goal.y);
+                }
+                PlanState::Following { cost, path }
+            }
+            _ => {
+                self.count("plan_no_path");
+                PlanState::NoPath
+            }
+        }
+    }
+
+    fn control(
+        &mut self,
+        pose: Pose2,
+        now: f64,
+        plan: &PlanState,
+    ) -> Result<VelocityCommand, CoreError> {
+        let stop = VelocityCommand::stop(now);
+        let (PlanState::Following { path, .. }, Some(goal), Some(map)) =
+            (plan, self.goal, self.map.as_ref())
+        else {
+            self.mppi.reset();
+            self.last_cmd = stop;
+            return Ok(stop);
+        };
+        let grid = CostGridRef::new(*map.geometry(), map.fused())?;
+        let state = RobotState {
+            x: pose.x,
+            y: pose.y,
+            yaw: pose.yaw,
+            v: self.last_cmd.linear_x,
+            vy: self.last_cmd.linear_y,
+            w: self.last_cmd.angular_z,
+        };
+        let out = self.mppi.compute(state, &grid, path, (goal.x, goal.y, goal.yaw))?;
+        let cmd = VelocityCommand {
+            stamp: now,
+            linear_x: out.cmd.v,
+            linear_y: out.cmd.vy,
+            angular_z: out.cmd.w,
+        };
+        self.last_cmd = cmd;
+        Ok(cmd)
+    }
+
+    fn maybe_keyframe(
+        &mut self,
+        frame: &RgbdFrame,
+        now: f64,
+        sign_texts: Vec<String>,
+    ) -> Option<KeyframeRequest> {
+        if let Some(f) = &self.in_flight {
+            if now - f.sent_at <= self.config.cloud.query_timeout_s {
+                return None;
+            }
+            let seq = f.seq;
+            self.count("reason_timeouts");
+            self.on_keyframe_failed(seq, now, "timeout");
+        }
+        if self.last_keyframe_at.is_some_and(|t| now - t < self.config.keyframe.min_interval_s) {
+            return None;
+        }
+        let jpeg = match keyframe_jpeg(&frame.color, self.config.keyframe.jpeg_quality) {
+            Ok(j) => j,
+            Err(e) => {
+                self.count("keyframe_encode_failures");
+                warn!(error = %e, "keyframe JPEG encoding failed");
+                return None;
+            }
+        };
+        self.in_flight = Some(InFlight { seq: frame.header.seq, sent_at: now });
+        self.last_keyframe_at = Some(now);
+        self.count("keyframes_sent");
+        Some(KeyframeRequest {
+            robot_id: self.config.robot_id.clone(),
+            seq: frame.header.seq,
+            stamp: frame.header.stamp,
+            jpeg,
+            previous_labels: self.previous_labels.clone(),
+            annotations: frame.annotations.clone(),
+            sign_texts,
+        })
+    }
+
+    /// Age of the report in use at `now`.
+    pub fn report_age(&self, now: f64) -> Option<f64> {
+        self.report.as_ref().map(|r| (now - r.received_at).max(0.0))
+    }
+
+    pub fn report_stale(&self, now: f64) -> bool {
+        self.report_age(now).is_some_and(|a| a > self.config.cloud.stale_after_s)
+    }
+
+    /// Whether a keyframe query is waiting for its answer.
+    pub fn query_in_flight(&self) -> Option<u64> {
+        self.in_flight.as_ref().map(|f| f.seq)
+    }
+
+    pub fn status(&self, now: f64) -> EdgeStatus {
+        EdgeStatus {
+            robot_id: self.config.robot_id.clone(),
+            stamp: now,
+            frame_rate_hz: self.frame_rate.rate(now),
+            costmap_rate_hz: self.costmap_rate.rate(now),
+            stage_ms: self.stage_ms.clone(),
+            cloud_link: self.cloud_link,
+            report_age_s: self.report_age(now),
+            report_keyframe_seq: self.report.as_ref().map(|r| r.report.keyframe_seq),
+            report_stale: self.report_stale(now),
+            counters: self.counters.clone(),
+        }
+    }
+
+    pub fn active_hazards(&self, now: f64) -> ActiveHazards {
+        ActiveHazards {
+            robot_id: self.config.robot_id.clone(),
+            stamp: now,
+            report: self.report.as_ref().map(|r| r.report.clone()),
+            report_age_s: self.report_age(now),
+            stale: self.report_stale(now),
+        }
+    }
+
+    pub fn counters(&self) -> &BTreeMap<String, u64> {
+        &self.counters
+    }
+
+    /// The robot's last planar pose seen in a frame is carried by cost maps; this is the
+    /// last command sent.
+    pub fn last_command(&self) -> VelocityCommand {
+        self.last_cmd
+    }
+}
+
+/// The passable cell nearest to `cell` (Euclidean, ties by scan order) within `radius`.
+fn nearest_passable(
+    g: &GridGeometry,
+    costs: &[f32],
+    cell: (usize, usize),
+    lethal: f32,
+    radius: usize,
+) -> Option<(usize, usize)> {
+    let (cx, cy) = (cell.0 as i64, cell.1 as i64);
+    let r = radius as i64;
+    let mut best: Option<(i64, (usize, usize))> = None;
+    for y in (cy - r).max(0)..=(cy + r).min(g.height as i64 - 1) {
+        for x in (cx - r).max(0)..=(cx + r).min(g.width as i64 - 1) {
+            let d2 = (x - cx).pow(2) + (y - cy).pow(2);
+            if d2 > r * r || best.is_some_and(|b| b.0 <= d2) {
+                continue;
+            }
+            if costs[g.index(x as usize, y as usize)] < lethal {
+                best = Some((d2, (x as usize, y as usize)));
+            }
+        }
+    }
+    best.map(|b| b.1)
+}
+
+#[cold]
+fn unreachable_map() -> ! {
+    // `map` is set just above; this cannot happen.
+    panic!("map missing after initialisation")
+}
