@@ -30,9 +30,11 @@ pub struct CriticConfig {
     pub path_align_weight: f64,
     /// Path distances are capped here (m); beyond it only `path_follow` pulls.
     pub path_distance_cap: f64,
-    /// Path cells whose cost is above this (the path crosses a hazard) and path cells where
-    /// the footprint would touch a lethal cell are neither alignment nor follow targets, so
-    /// the hazard and collision critics choose the way around them.
+    /// Path cells whose cost is above this (the path crosses a hazard) are no targets for
+    /// alignment or progress, so the hazard critic chooses the way around. Path cells where
+    /// the footprint would touch a lethal cell (a path hugging a wall or cutting a corner,
+    /// as a planner without inflation gives) are pushed out along the distance gradient to
+    /// half the clearance distance beyond the footprint, and dropped where that fails.
     pub path_hazard_threshold: f64,
     /// Path alignment is switched off for the call when more than this fraction of the
     /// path's cells in the window are blocked that way (Nav2's `max_path_occupancy_ratio`),
@@ -62,7 +64,10 @@ pub struct CriticConfig {
     /// cell, then interpolated bilinearly between cell centres at each point).
     pub hazard_weight: f64,
     pub hazard_power: f64,
-    /// Added for every rollout point whose footprint touches a lethal cell.
+    /// Added for every rollout point whose footprint may touch a lethal cell (cost >=
+    /// `lethal_cost`): the point's cell centre is closer than `footprint_radius +
+    /// sqrt(2) * resolution` to a lethal cell centre. Conservative: a rollout free of such
+    /// points keeps its whole disc off every lethal cell.
     pub collision_cost: f64,
     /// Mean of a linear ramp from 1 (footprint touching a lethal cell) to 0 at
     /// `clearance_distance` metres of free space between footprint and lethal cells.

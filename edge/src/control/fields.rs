@@ -1,6 +1,7 @@
 //! Per-call critic fields on a window of the cost grid around the robot: hazard cost,
-//! distance to the reference path, distance to lethal cells, their weighted sum per
-//! rollout step (sampled bilinearly) and the footprint collision mask (O(1) per point).
+//! distance to and progress along the reference path, distance to lethal cells, their
+//! weighted sum per rollout step (sampled bilinearly) and the footprint collision mask, so
+//! every critic costs O(1) per rollout point.
 
 use std::f64::consts::SQRT_2;
 
