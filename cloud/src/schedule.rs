@@ -3,21 +3,22 @@
 //! replaced query is answered with `Superseded`). Robots run concurrently.
 
 use crate::metrics::Metrics;
-use crate::reason::{ReasonError, Reasoner};
+use crate::reason::{BoxFuture, ReasonError, Reasoner};
 use lac_shared::{HazardReport, KeyframeRequest};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tokio::sync::{oneshot, watch};
 
-/// Told about every finished cycle (to log it, update dashboards ...).
+/// Told about every finished cycle (to log it, update dashboards ...). The returned
+/// future (e.g. the log commit) completes before the querier gets its answer.
 pub trait CycleObserver: Send + Sync {
     fn finished(
         &self,
         keyframe: &KeyframeRequest,
         result: &Result<HazardReport, ReasonError>,
         took: Duration,
-    );
+    ) -> BoxFuture<'static, ()>;
 }
 
 type Reply = oneshot::Sender<Result<HazardReport, ReasonError>>;
@@ -144,7 +145,7 @@ impl Scheduler {
                 }
             }
             if let Some(observer) = &self.observer {
-                observer.finished(&pending.keyframe, &result, took);
+                observer.finished(&pending.keyframe, &result, took).await;
             }
             let _ = pending.reply.send(result);
             let next = {
@@ -181,7 +182,6 @@ impl Scheduler {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reason::BoxFuture;
     use std::sync::atomic::{AtomicUsize, Ordering};
     use tokio::sync::Semaphore;
 

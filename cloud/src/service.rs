@@ -6,6 +6,7 @@
 use crate::config::{BackendKind, CloudConfig};
 use crate::http::{AppState, router};
 use crate::metrics::Metrics;
+use crate::reason::BoxFuture;
 use crate::reason::prompts::Prompts;
 use crate::reason::{OpenAiReasoner, ReasonError, Reasoner, ReplayReasoner, SceneOracle};
 use crate::schedule::{CycleObserver, Scheduler};
@@ -36,6 +37,9 @@ pub enum ServiceError {
     Config(String),
 }
 
+/// Longest wait for the log commit before a reply goes out anyway.
+const COMMIT_WAIT: Duration = Duration::from_secs(2);
+
 /// Logs every finished cycle and updates the fleet state.
 struct Recorder {
     store: Arc<ReportLog>,
@@ -49,7 +53,7 @@ impl CycleObserver for Recorder {
         keyframe: &KeyframeRequest,
         result: &Result<HazardReport, ReasonError>,
         _took: Duration,
-    ) {
+    ) -> BoxFuture<'static, ()> {
         let now = now_unix_ms();
         let record = match result {
             Ok(report) => LogRecord::report(report.clone(), now),
@@ -57,10 +61,24 @@ impl CycleObserver for Recorder {
         };
         self.fleet
             .cycle_finished(&keyframe.robot_id, result.as_ref().err().map(ToString::to_string));
-        if let Err(e) = self.store.append(record) {
-            self.metrics.store_errors.inc();
-            tracing::error!(error = %e, "cannot log reasoning outcome");
-        }
+        let metrics = self.metrics.clone();
+        let appended = self.store.append(record);
+        Box::pin(async move {
+            let committed = match appended {
+                Ok(commit) => tokio::time::timeout(COMMIT_WAIT, commit.wait()).await,
+                Err(e) => Ok(Err(e)),
+            };
+            match committed {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => {
+                    metrics.store_errors.inc();
+                    tracing::error!(error = %e, "cannot log reasoning outcome");
+                }
+                Err(_) => {
+                    tracing::warn!("report log commit is slow; answering before it is durable")
+                }
+            }
+        })
     }
 }
 

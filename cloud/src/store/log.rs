@@ -128,8 +128,22 @@ impl Index {
 }
 
 enum Command {
-    Append(LogRecord),
+    Append(Box<LogRecord>, Option<tokio::sync::oneshot::Sender<Result<(), String>>>),
     Flush(mpsc::SyncSender<Result<(), String>>),
+}
+
+/// Resolves once an appended record is written, synced (under [`FsyncPolicy::Batch`])
+/// and visible to queries.
+pub struct Commit(tokio::sync::oneshot::Receiver<Result<(), String>>);
+
+impl Commit {
+    pub async fn wait(self) -> Result<(), StoreError> {
+        self.0.await.map_err(|_| StoreError::Closed)?.map_err(StoreError::Write)
+    }
+
+    pub fn wait_blocking(self) -> Result<(), StoreError> {
+        self.0.blocking_recv().map_err(|_| StoreError::Closed)?.map_err(StoreError::Write)
+    }
 }
 
 /// Handle to the log; cheap to share behind an `Arc`.
@@ -252,15 +266,17 @@ impl ReportLog {
         self.recovery
     }
 
-    /// Queues a record; it is on disk once a later [`ReportLog::flush`] returns (the
-    /// writer also commits on its own as soon as it is idle).
-    pub fn append(&self, record: LogRecord) -> Result<(), StoreError> {
+    /// Queues a record for the writer, which commits batches as fast as the disk allows;
+    /// the returned [`Commit`] resolves when this record is durable and queryable.
+    pub fn append(&self, record: LogRecord) -> Result<Commit, StoreError> {
+        let (done, commit) = tokio::sync::oneshot::channel();
         let sender = self.sender.lock().unwrap_or_else(|p| p.into_inner());
         sender
             .as_ref()
             .ok_or(StoreError::Closed)?
-            .send(Command::Append(record))
-            .map_err(|_| StoreError::Closed)
+            .send(Command::Append(Box::new(record), Some(done)))
+            .map_err(|_| StoreError::Closed)?;
+        Ok(Commit(commit))
     }
 
     /// Waits until every record appended before this call is written (and synced,
@@ -346,15 +362,15 @@ impl ReportLog {
         let mut records = Vec::with_capacity(picked.len());
         for entry in picked {
             let Some(path) = paths.get(&entry.segment) else { continue };
-            if !files.contains_key(&entry.segment) {
-                match File::open(path) {
-                    Ok(file) => files.insert(entry.segment, file),
+            let file = match files.entry(entry.segment) {
+                std::collections::hash_map::Entry::Occupied(open) => open.into_mut(),
+                std::collections::hash_map::Entry::Vacant(slot) => match File::open(path) {
+                    Ok(file) => slot.insert(file),
                     // Deleted by retention meanwhile.
                     Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
                     Err(e) => return Err(StoreError::Io { path: path.clone(), source: e }),
-                };
-            }
-            let Some(file) = files.get(&entry.segment) else { continue };
+                },
+            };
             let mut buf = vec![0u8; entry.len as usize];
             file.read_exact_at(&mut buf, entry.offset).map_err(io_error(path))?;
             match serde_json::from_slice::<LogRecord>(&buf) {
@@ -394,15 +410,22 @@ impl Writer {
                 }
             }
             let mut waiters = Vec::new();
+            let mut commits = Vec::new();
             let mut result = Ok(());
             let mut appended = Vec::new();
             for command in batch {
                 match command {
-                    Command::Append(record) => match self.write(&record) {
-                        Ok(entry) => appended.push((record, entry)),
+                    Command::Append(record, done) => match self.write(&record) {
+                        Ok(entry) => {
+                            appended.push((*record, entry));
+                            commits.extend(done);
+                        }
                         Err(e) => {
                             self.metrics.store_errors.inc();
                             tracing::error!(error = %e, "report log: append failed");
+                            if let Some(done) = done {
+                                let _ = done.send(Err(e.to_string()));
+                            }
                             result = Err(e.to_string());
                         }
                     },
@@ -424,6 +447,9 @@ impl Writer {
                 }
             }
             self.metrics.stored.inc_by(appended.len() as u64);
+            for done in commits {
+                let _ = done.send(result.clone());
+            }
             for waiter in waiters {
                 let _ = waiter.send(result.clone());
             }

@@ -4,5 +4,5 @@
 pub mod log;
 pub mod record;
 
-pub use log::{FsyncPolicy, Recovery, ReportLog, RobotSummary, StoreError, StoreSettings};
+pub use log::{Commit, FsyncPolicy, Recovery, ReportLog, RobotSummary, StoreError, StoreSettings};
 pub use record::{LogRecord, now_unix_ms};

@@ -153,8 +153,10 @@ pub const EVALUATOR_OK: &str = r#"{"evaluations":[{"label":"closed door","anxiet
 /// A cloud config for tests: zenoh peer listening on `zenoh_port` (multicast off),
 /// HTTP on a free loopback port, the report log in `dir`.
 pub fn cloud_config(zenoh_port: u16, dir: &std::path::Path) -> lac_cloud::config::CloudConfig {
-    let mut config = lac_cloud::config::CloudConfig::default();
-    config.zenoh = lac_shared::ZenohSettings::peer(&[&format!("tcp/127.0.0.1:{zenoh_port}")], &[]);
+    let mut config = lac_cloud::config::CloudConfig {
+        zenoh: lac_shared::ZenohSettings::peer(&[&format!("tcp/127.0.0.1:{zenoh_port}")], &[]),
+        ..Default::default()
+    };
     config.http.listen = "127.0.0.1:0".parse().unwrap();
     config.store.dir = dir.join("reports");
     config.service.cloud_id = "test-cloud".into();
