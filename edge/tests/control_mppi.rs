@@ -171,3 +171,19 @@ fn goal_heading_critic_turns_the_robot_to_the_goal_yaw() {
     let (_, yaw) = final_pose_error(MotionModel::Unicycle, 0.0, 1);
     assert!(yaw > 0.5, "without the heading critic the yaw error should stay large, got {yaw:.3}");
 }
+
+#[test]
+fn backs_out_when_starting_inside_the_inflated_zone_of_a_wall() {
+    // Facing a wall 0.02 m short of the conservative collision margin: every rollout point
+    // starts flagged, the goal is behind. Rollouts leaving the zone soonest cost least.
+    let mut world = World::open(4.0, 3.0, 0.05);
+    world.wall(1.9, 0.0, 2.1, 3.0);
+    let cfg = test_config(400);
+    let start = RobotState::new(1.58, 1.5, 0.0);
+    let goal = (0.6, 1.5);
+    let mut mppi = Mppi::new(cfg, 6).unwrap();
+    let run = drive(&mut mppi, &world, start, &[(start.x, start.y), goal], goal, 0.15, 200);
+    assert!(run.reached, "did not get away from the wall to the goal");
+    assert!(run.min_clearance > 0.0, "footprint touched the wall: {:.3} m", run.min_clearance);
+    assert!(run.limit_violations.is_empty(), "{:?}", &run.limit_violations[..1]);
+}
