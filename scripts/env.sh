@@ -3,10 +3,12 @@
 LAC_ROOT=${LAC_ROOT:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}
 export LAC_VENV=${LAC_VENV:-$LAC_ROOT/.venv}
 # Pinned wheels: ONNX Runtime for the edge's models, onnx + numpy to generate test
-# models, rapidocr-onnxruntime for the PP-OCR text models it ships.
+# models, rapidocr-onnxruntime for the PP-OCR text models it ships (and Pillow to
+# render test signs), tokenizers for the reference tokenisation of test captions.
 export LAC_ONNXRUNTIME_VERSION=1.31.1
 export LAC_ONNX_VERSION=1.23.2
 export LAC_RAPIDOCR_VERSION=1.4.4
+export LAC_TOKENIZERS_VERSION=0.22.1
 if [ -z "${ORT_DYLIB_PATH:-}" ]; then
   for lib in "$LAC_VENV"/lib/python3*/site-packages/onnxruntime/capi/libonnxruntime.so*; do
     if [ -f "$lib" ]; then

@@ -5,12 +5,13 @@ source "$(dirname "$0")/env.sh"
 if [ ! -x "$LAC_VENV/bin/python" ]; then
   python3 -m venv "$LAC_VENV"
 fi
-want="onnxruntime==$LAC_ONNXRUNTIME_VERSION onnx==$LAC_ONNX_VERSION rapidocr-onnxruntime==$LAC_RAPIDOCR_VERSION numpy"
+want="onnxruntime==$LAC_ONNXRUNTIME_VERSION onnx==$LAC_ONNX_VERSION rapidocr-onnxruntime==$LAC_RAPIDOCR_VERSION tokenizers==$LAC_TOKENIZERS_VERSION numpy"
 if ! "$LAC_VENV/bin/python" - <<PY 2>/dev/null
 import importlib.metadata as m
 assert m.version("onnxruntime") == "$LAC_ONNXRUNTIME_VERSION"
 assert m.version("onnx") == "$LAC_ONNX_VERSION"
 assert m.version("rapidocr-onnxruntime") == "$LAC_RAPIDOCR_VERSION"
+assert m.version("tokenizers") == "$LAC_TOKENIZERS_VERSION"
 PY
 then
   "$LAC_VENV/bin/pip" install --quiet --disable-pip-version-check $want

@@ -4,6 +4,8 @@
 
 pub mod label_image;
 pub mod matching;
+pub mod onnx;
+pub mod raster;
 
 use std::collections::BTreeMap;
 
