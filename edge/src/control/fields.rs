@@ -213,6 +213,11 @@ impl CriticFields {
         let path_range = p.path_distance_cap.max(PROGRESS_RANGE);
         let range = ((lethal_range.max(path_range) / res).ceil() as usize + 1).min(4096);
         let (sw, sh) = (width + 2 * range, height + 2 * range);
+        if sw.saturating_mul(sh) > MAX_WINDOW_CELLS {
+            return Err(ControlError::CostGridGeometry(
+                "controller window (horizon reach / resolution) exceeds 16M cells",
+            ));
+        }
         let (sx0, sy0) = (self.x0 - range as i64, self.y0 - range as i64);
         let n = width * height;
 
