@@ -7,6 +7,10 @@ use crate::world::object::{Object, Sign};
 use crate::world::shape::Shape;
 use std::collections::BTreeMap;
 
+/// Tolerance of time comparisons (seconds), so that a clock advanced by repeated steps
+/// (0.1 + 0.1 + ...) still meets times written in the file.
+pub const TIME_EPSILON: f64 = 1e-9;
+
 /// What makes an event fire. Each event fires at most once.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Trigger {
@@ -134,7 +138,7 @@ impl EventQueue {
             .enumerate()
             .filter(|(i, _)| self.fired_at[*i].is_none())
             .filter_map(|(i, e)| match e.trigger {
-                Trigger::AtTime { time } if time <= now => Some((i, time)),
+                Trigger::AtTime { time } if time <= now + TIME_EPSILON => Some((i, time)),
                 _ => None,
             })
             .collect();
@@ -178,8 +182,9 @@ impl EventQueue {
 
     /// Removes and returns the actions due by `now`, earliest first.
     pub fn take_due(&mut self, now: f64) -> Vec<PendingAction> {
-        let (mut due, rest): (Vec<_>, Vec<_>) =
-            std::mem::take(&mut self.pending).into_iter().partition(|p| p.due <= now);
+        let (mut due, rest): (Vec<_>, Vec<_>) = std::mem::take(&mut self.pending)
+            .into_iter()
+            .partition(|p| p.due <= now + TIME_EPSILON);
         self.pending = rest;
         due.sort_by(|a, b| a.due.total_cmp(&b.due).then(a.order.cmp(&b.order)));
         due

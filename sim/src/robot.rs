@@ -59,7 +59,7 @@ pub struct CameraMount {
 
 impl Default for CameraMount {
     fn default() -> Self {
-        Self { x: 0.28, y: 0.0, z: 0.5, pitch_deg: 5.0, yaw_deg: 0.0 }
+        Self { x: 0.28, y: 0.0, z: 0.5, pitch_deg: 0.0, yaw_deg: 0.0 }
     }
 }
 

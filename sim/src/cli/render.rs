@@ -26,6 +26,10 @@ pub struct RenderArgs {
     /// Keep the robot at x,y,yaw_deg instead of driving the route.
     #[arg(long, value_parser = super::parse_pose, allow_hyphen_values = true)]
     pose: Option<Pose2>,
+    /// Render from a base at x,y,yaw_deg while the robot (which triggers events) stays on
+    /// its route or `--pose`.
+    #[arg(long, value_parser = super::parse_pose, allow_hyphen_values = true)]
+    view: Option<Pose2>,
     #[arg(long, default_value_t = 320)]
     width: u32,
     #[arg(long, default_value_t = 240)]
@@ -73,12 +77,12 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             tracing::info!(event = %e.name, time = e.time, "event fired");
         }
     }
-    let robot = Robot::new(scenario.robot, pose_at(a.time));
+    let robot = Robot::new(scenario.robot, a.view.unwrap_or_else(|| pose_at(a.time)));
     let frame = renderer.render_robot(&world, &robot, 0);
     let files = write_frame(&frame, &a.out)?;
     let p = robot.pose();
     println!(
-        "{} at t={:.2}s, robot at ({:.2}, {:.2}, {:.1} deg), {}x{}",
+        "{} at t={:.2}s, camera base at ({:.2}, {:.2}, {:.1} deg), {}x{}",
         scenario.name,
         world.time(),
         p.x,

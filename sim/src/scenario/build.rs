@@ -243,21 +243,66 @@ fn attributes(raw: &BTreeMap<String, toml::Value>) -> BTreeMap<String, String> {
         .collect()
 }
 
-fn build_shape(ctx: &Ctx, field: &str, s: &ShapeFile) -> Result<Shape, ScenarioError> {
-    Ok(match s {
-        ShapeFile::Box { size } => Shape::centered_box(
-            ctx.positive(&format!("{field}.size"), size[0])?,
-            ctx.positive(&format!("{field}.size"), size[1])?,
-        ),
-        ShapeFile::Cylinder { radius } => {
-            Shape::circle(ctx.positive(&format!("{field}.radius"), *radius)?)
+/// Rejects keys that were given but mean nothing for this kind.
+fn only(
+    ctx: &Ctx,
+    base: &str,
+    kind: &str,
+    given: &[(&str, bool)],
+    allowed: &[&str],
+) -> Result<(), ScenarioError> {
+    match given.iter().find(|(k, present)| *present && !allowed.contains(k)) {
+        Some((k, _)) => {
+            Err(ctx.err(format!("{base}.{k}"), format!("does not apply to type {kind:?}")))
         }
-        ShapeFile::Door { width, thickness } => Shape::door(
-            ctx.positive(&format!("{field}.width"), *width)?,
-            ctx.positive(&format!("{field}.thickness"), *thickness)?,
-        ),
-        ShapeFile::Polygon { vertices } => {
-            let vf = format!("{field}.vertices");
+        None => Ok(()),
+    }
+}
+
+fn required<T: Copy>(
+    ctx: &Ctx,
+    field: String,
+    kind: &str,
+    v: Option<T>,
+) -> Result<T, ScenarioError> {
+    v.ok_or_else(|| ctx.err(field, format!("required for type {kind:?}")))
+}
+
+fn build_shape(ctx: &Ctx, field: &str, s: &ShapeFile) -> Result<Shape, ScenarioError> {
+    let f = |k: &str| format!("{field}.{k}");
+    let given = [
+        ("size", s.size.is_some()),
+        ("radius", s.radius.is_some()),
+        ("vertices", s.vertices.is_some()),
+        ("width", s.width.is_some()),
+        ("thickness", s.thickness.is_some()),
+    ];
+    let kind = s.kind.as_str();
+    Ok(match kind {
+        "box" => {
+            only(ctx, field, kind, &given, &["size"])?;
+            let size = required(ctx, f("size"), kind, s.size)?;
+            Shape::centered_box(
+                ctx.positive(&f("size"), size[0])?,
+                ctx.positive(&f("size"), size[1])?,
+            )
+        }
+        "cylinder" => {
+            only(ctx, field, kind, &given, &["radius"])?;
+            Shape::circle(ctx.positive(&f("radius"), required(ctx, f("radius"), kind, s.radius)?)?)
+        }
+        "door" => {
+            only(ctx, field, kind, &given, &["width", "thickness"])?;
+            Shape::door(
+                ctx.positive(&f("width"), required(ctx, f("width"), kind, s.width)?)?,
+                ctx.positive(&f("thickness"), required(ctx, f("thickness"), kind, s.thickness)?)?,
+            )
+        }
+        "polygon" => {
+            only(ctx, field, kind, &given, &["vertices"])?;
+            let vf = f("vertices");
+            let vertices =
+                s.vertices.as_ref().ok_or_else(|| ctx.err(&vf, "required for type \"polygon\""))?;
             if vertices.len() < 3 || vertices.len() > MAX_POLYGON_VERTICES {
                 return Err(ctx.err(vf, format!("needs 3 to {MAX_POLYGON_VERTICES} vertices")));
             }
@@ -270,6 +315,12 @@ fn build_shape(ctx: &Ctx, field: &str, s: &ShapeFile) -> Result<Shape, ScenarioE
                 return Err(ctx.err(vf, "edges cross or touch (the polygon must be simple)"));
             }
             Shape::polygon(pts)
+        }
+        other => {
+            return Err(ctx.err(
+                f("type"),
+                format!("{other:?} is not one of \"box\", \"cylinder\", \"polygon\", \"door\""),
+            ));
         }
     })
 }
@@ -406,19 +457,7 @@ fn build_event(
     if e.name.trim().is_empty() {
         return Err(ctx.err(f("name"), "must not be empty"));
     }
-    let trigger = match &e.trigger {
-        TriggerFile::Time { at } => {
-            Trigger::AtTime { time: ctx.non_negative(&f("trigger.at"), *at)? }
-        }
-        TriggerFile::RobotNear { point, distance } => Trigger::RobotNearPoint {
-            point: ctx.point(&f("trigger.point"), *point)?,
-            distance: ctx.positive(&f("trigger.distance"), *distance)?,
-        },
-        TriggerFile::RobotNearObject { object, distance } => Trigger::RobotNearObject {
-            object: lookup(ctx, &f("trigger.object"), object, names)?,
-            distance: ctx.non_negative(&f("trigger.distance"), *distance)?,
-        },
-    };
+    let trigger = build_trigger(ctx, &f("trigger"), &e.trigger, names)?;
     if e.actions.is_empty() {
         return Err(ctx.err(f("actions"), "an event needs at least one action"));
     }
@@ -435,6 +474,58 @@ fn build_event(
     })
 }
 
+fn build_trigger(
+    ctx: &Ctx,
+    field: &str,
+    t: &TriggerFile,
+    names: &HashMap<String, usize>,
+) -> Result<Trigger, ScenarioError> {
+    let f = |k: &str| format!("{field}.{k}");
+    let kind = t.kind.as_str();
+    let given = [
+        ("at", t.at.is_some()),
+        ("point", t.point.is_some()),
+        ("object", t.object.is_some()),
+        ("distance", t.distance.is_some()),
+    ];
+    Ok(match kind {
+        "time" => {
+            only(ctx, field, kind, &given, &["at"])?;
+            Trigger::AtTime {
+                time: ctx.non_negative(&f("at"), required(ctx, f("at"), kind, t.at)?)?,
+            }
+        }
+        "robot_near" => {
+            only(ctx, field, kind, &given, &["point", "distance"])?;
+            Trigger::RobotNearPoint {
+                point: ctx.point(&f("point"), required(ctx, f("point"), kind, t.point)?)?,
+                distance: ctx
+                    .positive(&f("distance"), required(ctx, f("distance"), kind, t.distance)?)?,
+            }
+        }
+        "robot_near_object" => {
+            only(ctx, field, kind, &given, &["object", "distance"])?;
+            let name = t
+                .object
+                .as_deref()
+                .ok_or_else(|| ctx.err(f("object"), format!("required for type {kind:?}")))?;
+            Trigger::RobotNearObject {
+                object: lookup(ctx, &f("object"), name, names)?,
+                distance: ctx.non_negative(
+                    &f("distance"),
+                    required(ctx, f("distance"), kind, t.distance)?,
+                )?,
+            }
+        }
+        other => {
+            return Err(ctx.err(
+                f("type"),
+                format!("{other:?} is not one of \"time\", \"robot_near\", \"robot_near_object\""),
+            ));
+        }
+    })
+}
+
 fn build_action(
     ctx: &Ctx,
     af: &str,
@@ -443,96 +534,145 @@ fn build_action(
     initial: &[Object],
 ) -> Result<ScheduledAction, ScenarioError> {
     let f = |k: &str| format!("{af}.{k}");
-    let (delay, action) = match a {
-        ActionFile::Rotate { object, to_yaw_deg, speed_deg_s, delay_s } => (
-            *delay_s,
+    let kind = a.kind.as_str();
+    let given = [
+        ("to_yaw_deg", a.to_yaw_deg.is_some()),
+        ("speed_deg_s", a.speed_deg_s.is_some()),
+        ("to", a.to.is_some()),
+        ("by", a.by.is_some()),
+        ("speed", a.speed.is_some()),
+        ("label", a.label.is_some()),
+        ("z", a.z.is_some()),
+        ("shape", a.shape.is_some()),
+        ("color", a.color.is_some()),
+        ("attributes", a.attributes.is_some()),
+        ("part_of", a.part_of.is_some()),
+        ("solid", a.solid.is_some()),
+        ("sign", a.sign.is_some()),
+        ("remove_sign", a.remove_sign.is_some()),
+    ];
+    let index = lookup(ctx, &f("object"), &a.object, names)?;
+    let action = match kind {
+        "rotate" => {
+            only(ctx, af, kind, &given, &["to_yaw_deg", "speed_deg_s"])?;
             Action::Rotate {
-                object: lookup(ctx, &f("object"), object, names)?,
-                to_yaw: ctx.finite(&f("to_yaw_deg"), *to_yaw_deg)?.to_radians(),
-                speed: ctx.positive(&f("speed_deg_s"), *speed_deg_s)?.to_radians(),
-            },
-        ),
-        ActionFile::Move { object, to, by, speed, delay_s } => {
-            let index = lookup(ctx, &f("object"), object, names)?;
-            let target = match (to, by) {
-                (Some(t), None) => ctx.point(&f("to"), *t)?,
-                (None, Some(b)) => initial[index].position + ctx.point(&f("by"), *b)?,
+                object: index,
+                to_yaw: ctx
+                    .finite(&f("to_yaw_deg"), required(ctx, f("to_yaw_deg"), kind, a.to_yaw_deg)?)?
+                    .to_radians(),
+                speed: ctx
+                    .positive(
+                        &f("speed_deg_s"),
+                        required(ctx, f("speed_deg_s"), kind, a.speed_deg_s)?,
+                    )?
+                    .to_radians(),
+            }
+        }
+        "move" => {
+            only(ctx, af, kind, &given, &["to", "by", "speed"])?;
+            let target = match (a.to, a.by) {
+                (Some(t), None) => ctx.point(&f("to"), t)?,
+                (None, Some(b)) => initial[index].position + ctx.point(&f("by"), b)?,
                 _ => return Err(ctx.err(af, "give exactly one of `to` and `by`")),
             };
-            (
-                *delay_s,
-                Action::Move {
-                    object: index,
-                    to: target,
-                    speed: ctx.positive(&f("speed"), *speed)?,
-                },
-            )
-        }
-        ActionFile::Set {
-            object,
-            label,
-            z,
-            shape,
-            color,
-            attributes: attrs,
-            part_of,
-            solid,
-            sign,
-            remove_sign,
-            delay_s,
-        } => {
-            let index = lookup(ctx, &f("object"), object, names)?;
-            if label.as_deref().is_some_and(|l| l.trim().is_empty()) {
-                return Err(ctx.err(f("label"), "must not be empty"));
+            Action::Move {
+                object: index,
+                to: target,
+                speed: ctx.positive(&f("speed"), required(ctx, f("speed"), kind, a.speed)?)?,
             }
-            let z = z.map(|z| ctx.z_range(&f("z"), z)).transpose()?;
-            let shape = shape.as_ref().map(|s| build_shape(ctx, &f("shape"), s)).transpose()?;
-            let part_of = match part_of.as_deref() {
-                None => None,
-                Some("") => Some(None),
-                Some(p) => {
-                    let pi = lookup(ctx, &f("part_of"), p, names)?;
-                    if pi == index {
-                        return Err(ctx.err(f("part_of"), "an object cannot be part of itself"));
-                    }
-                    Some(Some(pi))
-                }
-            };
-            let sign = match (sign, remove_sign) {
-                (Some(_), true) => {
-                    return Err(ctx.err(f("sign"), "give either `sign` or `remove_sign`"));
-                }
-                (Some(s), false) => {
-                    // Checked against the shape and height the object has in the file
-                    // unless this action changes them.
-                    let o = &initial[index];
-                    let check_shape = shape.clone().unwrap_or_else(|| o.shape.clone());
-                    let check_z = z.unwrap_or((o.z_min, o.z_max));
-                    Some(Some(build_sign(ctx, &f("sign"), s, &check_shape, check_z)?))
-                }
-                (None, true) => Some(None),
-                (None, false) => None,
-            };
-            let changes = ObjectChanges {
-                label: label.clone(),
-                z,
-                shape,
-                color: *color,
-                attributes: attributes(attrs),
-                part_of,
-                solid: *solid,
-                sign,
-            };
-            (*delay_s, Action::Set { object: index, changes })
         }
-        ActionFile::Show { object, delay_s } => {
-            (*delay_s, Action::Show { object: lookup(ctx, &f("object"), object, names)? })
+        "set" => {
+            only(
+                ctx,
+                af,
+                kind,
+                &given,
+                &[
+                    "label",
+                    "z",
+                    "shape",
+                    "color",
+                    "attributes",
+                    "part_of",
+                    "solid",
+                    "sign",
+                    "remove_sign",
+                ],
+            )?;
+            Action::Set {
+                object: index,
+                changes: build_changes(ctx, af, a, index, names, initial)?,
+            }
         }
-        ActionFile::Hide { object, delay_s } => {
-            (*delay_s, Action::Hide { object: lookup(ctx, &f("object"), object, names)? })
+        "show" | "hide" => {
+            only(ctx, af, kind, &given, &[])?;
+            if kind == "show" {
+                Action::Show { object: index }
+            } else {
+                Action::Hide { object: index }
+            }
+        }
+        other => {
+            return Err(ctx.err(
+                f("type"),
+                format!(
+                    "{other:?} is not one of \"rotate\", \"move\", \"set\", \"show\", \"hide\""
+                ),
+            ));
         }
     };
-    Ok(ScheduledAction { delay: ctx.non_negative(&f("delay_s"), delay)?, action })
+    Ok(ScheduledAction { delay: ctx.non_negative(&f("delay_s"), a.delay_s)?, action })
+}
+
+fn build_changes(
+    ctx: &Ctx,
+    af: &str,
+    a: &ActionFile,
+    index: usize,
+    names: &HashMap<String, usize>,
+    initial: &[Object],
+) -> Result<ObjectChanges, ScenarioError> {
+    let f = |k: &str| format!("{af}.{k}");
+    if a.label.as_deref().is_some_and(|l| l.trim().is_empty()) {
+        return Err(ctx.err(f("label"), "must not be empty"));
+    }
+    let z = a.z.map(|z| ctx.z_range(&f("z"), z)).transpose()?;
+    let shape = a.shape.as_ref().map(|s| build_shape(ctx, &f("shape"), s)).transpose()?;
+    let part_of = match a.part_of.as_deref() {
+        None => None,
+        Some("") => Some(None),
+        Some(p) => {
+            let pi = lookup(ctx, &f("part_of"), p, names)?;
+            if pi == index {
+                return Err(ctx.err(f("part_of"), "an object cannot be part of itself"));
+            }
+            Some(Some(pi))
+        }
+    };
+    let remove_sign = a.remove_sign.unwrap_or(false);
+    let sign = match (&a.sign, remove_sign) {
+        (Some(_), true) => return Err(ctx.err(f("sign"), "give either `sign` or `remove_sign`")),
+        (Some(s), false) => {
+            // Checked against the shape and height the object has in the file unless
+            // this action changes them.
+            let o = &initial[index];
+            let check_shape = shape.clone().unwrap_or_else(|| o.shape.clone());
+            let check_z = z.unwrap_or((o.z_min, o.z_max));
+            Some(Some(build_sign(ctx, &f("sign"), s, &check_shape, check_z)?))
+        }
+        (None, true) => Some(None),
+        (None, false) => None,
+    };
+    Ok(ObjectChanges {
+        label: a.label.clone(),
+        z,
+        shape,
+        color: a.color,
+        attributes: a.attributes.as_ref().map(attributes).unwrap_or_default(),
+        part_of,
+        solid: a.solid,
+        sign,
+    })
 }
 
 fn auto_bounds(objects: &[Object]) -> Option<(Vec2, Vec2)> {

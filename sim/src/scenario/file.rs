@@ -58,13 +58,19 @@ pub struct WallFile {
     pub attributes: BTreeMap<String, toml::Value>,
 }
 
+/// A footprint: `type` is "box" (`size`), "cylinder" (`radius`), "polygon" (`vertices`)
+/// or "door" (`width`, `thickness`). Kept flat (not a tagged enum) so that parse errors
+/// point at the offending key.
 #[derive(Debug, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ShapeFile {
-    Box { size: [f64; 2] },
-    Cylinder { radius: f64 },
-    Polygon { vertices: Vec<[f64; 2]> },
-    Door { width: f64, thickness: f64 },
+#[serde(deny_unknown_fields)]
+pub struct ShapeFile {
+    #[serde(rename = "type")]
+    pub kind: String,
+    pub size: Option<[f64; 2]>,
+    pub radius: Option<f64>,
+    pub vertices: Option<Vec<[f64; 2]>>,
+    pub width: Option<f64>,
+    pub thickness: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -96,58 +102,46 @@ pub struct ObjectFile {
     pub part_of: Option<String>,
 }
 
+/// A trigger: `type` is "time" (`at`), "robot_near" (`point`, `distance`) or
+/// "robot_near_object" (`object`, `distance`).
 #[derive(Debug, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum TriggerFile {
-    Time { at: f64 },
-    RobotNear { point: [f64; 2], distance: f64 },
-    RobotNearObject { object: String, distance: f64 },
+#[serde(deny_unknown_fields)]
+pub struct TriggerFile {
+    #[serde(rename = "type")]
+    pub kind: String,
+    pub at: Option<f64>,
+    pub point: Option<[f64; 2]>,
+    pub object: Option<String>,
+    pub distance: Option<f64>,
 }
 
+/// An action: `type` is "rotate", "move", "set", "show" or "hide"; which of the other
+/// keys apply depends on it (see docs/scenarios.md).
 #[derive(Debug, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ActionFile {
-    Rotate {
-        object: String,
-        to_yaw_deg: f64,
-        speed_deg_s: f64,
-        #[serde(default)]
-        delay_s: f64,
-    },
-    Move {
-        object: String,
-        to: Option<[f64; 2]>,
-        by: Option<[f64; 2]>,
-        speed: f64,
-        #[serde(default)]
-        delay_s: f64,
-    },
-    Set {
-        object: String,
-        label: Option<String>,
-        z: Option<[f64; 2]>,
-        shape: Option<ShapeFile>,
-        color: Option<[u8; 3]>,
-        #[serde(default)]
-        attributes: BTreeMap<String, toml::Value>,
-        part_of: Option<String>,
-        solid: Option<bool>,
-        sign: Option<SignFile>,
-        #[serde(default)]
-        remove_sign: bool,
-        #[serde(default)]
-        delay_s: f64,
-    },
-    Show {
-        object: String,
-        #[serde(default)]
-        delay_s: f64,
-    },
-    Hide {
-        object: String,
-        #[serde(default)]
-        delay_s: f64,
-    },
+#[serde(deny_unknown_fields)]
+pub struct ActionFile {
+    #[serde(rename = "type")]
+    pub kind: String,
+    pub object: String,
+    #[serde(default)]
+    pub delay_s: f64,
+    // rotate
+    pub to_yaw_deg: Option<f64>,
+    pub speed_deg_s: Option<f64>,
+    // move
+    pub to: Option<[f64; 2]>,
+    pub by: Option<[f64; 2]>,
+    pub speed: Option<f64>,
+    // set
+    pub label: Option<String>,
+    pub z: Option<[f64; 2]>,
+    pub shape: Option<ShapeFile>,
+    pub color: Option<[u8; 3]>,
+    pub attributes: Option<BTreeMap<String, toml::Value>>,
+    pub part_of: Option<String>,
+    pub solid: Option<bool>,
+    pub sign: Option<SignFile>,
+    pub remove_sign: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
