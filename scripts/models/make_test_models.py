@@ -7,7 +7,7 @@ The models compute something simple and inspectable:
 - detector: the image is pooled to a G x G grid (one query per cell); a token's logit
   for a query is high when the cell's colour is near the colour the token names
   ("red", "blue", "green"), adjusted slightly by the position ids, token types, the
-  attention mask and the text self-attention mask; a query's box is its cell, widened.
+  attention mask and the text self-attention mask; a query's box is its cell, a little wider.
 - encoder: 16 x 16 average pooling then a fixed 1 x 1 convolution to 256 channels.
 - scene.png: a 640 x 480 frame with a red box at x 100..299, y 120..279 and a blue box
   at x 380..559, y 200..399 (inclusive pixel ranges).
@@ -73,7 +73,7 @@ def grounding_dino(path):
     cells = []
     for i in range(GRID):
         for j in range(GRID):
-            cells.append([(j + 0.5) / GRID, (i + 0.5) / GRID, 2.0 / GRID, 2.0 / GRID])
+            cells.append([(j + 0.5) / GRID, (i + 0.5) / GRID, 1.1 / GRID, 1.1 / GRID])
     base_boxes = np.array(cells, np.float32)[None]
     box_weights = (rng.standard_normal((3, 4)) * 0.5).astype(np.float32)
     nodes = [
@@ -144,7 +144,7 @@ def grounding_dino(path):
         helper.make_node("Concat", ["zeros5", "pad_len"], ["pads"], axis=0),
         helper.make_node("Constant", [], ["neg_inf"], value=const("ni_v", np.array(-np.inf, np.float32))),
         helper.make_node("Pad", ["logits_t", "pads", "neg_inf"], ["logits"], mode="constant"),
-        # Boxes: the cell, widened by an image term.
+        # Boxes: the cell, a little wider, moved slightly by an image term.
         helper.make_node("Constant", [], ["box_w"], value=const("bw_v", box_weights)),
         helper.make_node("MatMul", ["feat", "box_w"], ["box_f"]),
         helper.make_node("Tanh", ["box_f"], ["box_t"]),
@@ -199,10 +199,10 @@ def edge_sam_decoder(path):
     grid = ((np.arange(256, dtype=np.float32) + 0.5) * 4.0)
     gx = grid.reshape(1, 1, 1, 256)
     gy = grid.reshape(1, 1, 256, 1)
-    margins = np.array([0.0, 12.0, -12.0, 24.0], np.float32).reshape(1, 4, 1, 1)
-    alphas = np.array([6.0, 12.0, 3.0, 0.0], np.float32).reshape(1, 4, 1, 1)
-    betas = np.array([0.8, -0.4, 0.3, 0.1], np.float32).reshape(1, 4)
-    gammas = np.array([0.5, 1.5, -0.5, 0.2], np.float32).reshape(1, 4)
+    margins = np.array([0.0, 6.0, -8.0, 12.0], np.float32).reshape(1, 4, 1, 1)
+    alphas = np.array([0.5, 1.0, 0.25, 0.0], np.float32).reshape(1, 4, 1, 1)
+    betas = np.array([0.2, -0.1, 0.3, 0.1], np.float32).reshape(1, 4)
+    gammas = np.array([0.5, 0.2, 1.5, -0.5], np.float32).reshape(1, 4)
     nodes = [
         helper.make_node("Constant", [], ["two"], value=const("two_v", np.array(2.0, np.float32))),
         helper.make_node("Constant", [], ["three"], value=const("three_v", np.array(3.0, np.float32))),

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod plan_cmd;
+mod segment_cmd;
 
 #[derive(Debug, Parser)]
 #[command(name = "lac-edge", version, about = "LaC onboard runtime and tools")]
@@ -17,12 +18,15 @@ struct Cli {
 enum Command {
     /// Plan once with D* Lite on a saved cost grid (.npy) and print the path.
     Plan(plan_cmd::PlanArgs),
+    /// Run a perception backend once on an image and print what it found.
+    Segment(segment_cmd::SegmentArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Plan(args) => plan_cmd::run(args),
+        Command::Segment(args) => segment_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
