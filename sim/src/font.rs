@@ -122,3 +122,57 @@ fn wrap(paragraphs: &[Vec<&str>], limit: usize) -> Vec<Vec<char>> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn text(layout: &TextLayout) -> Vec<String> {
+        layout.lines().iter().map(|l| l.iter().collect()).collect()
+    }
+
+    #[test]
+    fn wraps_to_the_largest_letters() {
+        // Wide panel: one line is biggest.
+        assert_eq!(text(&TextLayout::new("CAUTION WET FLOOR", 3.0, 0.3)), ["CAUTION WET FLOOR"]);
+        // Tall narrow panel: one word per line.
+        assert_eq!(
+            text(&TextLayout::new("CAUTION WET FLOOR", 0.4, 1.0)),
+            ["CAUTION", "WET", "FLOOR"]
+        );
+        // Explicit breaks are kept.
+        assert_eq!(text(&TextLayout::new("WET\nFLOOR", 3.0, 0.3)), ["WET", "FLOOR"]);
+    }
+
+    #[test]
+    fn module_fits_width_and_height() {
+        let l = TextLayout::new("DANGER", 0.6, 0.4);
+        assert!((l.module() - (0.88f64 * 0.6 / 48.0).min(0.88 * 0.4 / 8.0)).abs() < 1e-12);
+        let l = TextLayout::new("A B C D", 0.1, 10.0);
+        // Four lines of one letter: limited by width, 0.88 * 0.1 / 8.
+        assert!((l.module() - 0.011).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ink_follows_the_glyph_bits() {
+        let l = TextLayout::new("T", 0.8, 0.8);
+        let m = l.module();
+        let left = 0.5 * (0.8 - 8.0 * m);
+        let top = 0.5 * (0.8 - 8.0 * m);
+        let g = glyph('T');
+        for (row, bits) in g.iter().enumerate() {
+            for col in 0..8 {
+                let s = left + (col as f64 + 0.5) * m;
+                let d = top + (row as f64 + 0.5) * m;
+                assert_eq!(l.ink(s, d), bits >> col & 1 == 1, "row {row} col {col}");
+            }
+        }
+        assert!(!l.ink(0.01, 0.01) && !l.ink(0.79, 0.79), "margins are blank");
+    }
+
+    #[test]
+    fn unsupported_characters_fall_back() {
+        assert!(is_supported('A') && is_supported('~') && !is_supported('\u{e9}'));
+        assert_eq!(glyph('\u{e9}'), glyph('?'));
+    }
+}

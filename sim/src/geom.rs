@@ -374,3 +374,43 @@ impl Pose3 {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: &Mat3, b: &Mat3) -> bool {
+        (0..3).all(|i| (0..3).all(|j| (a.m[i][j] - b.m[i][j]).abs() < 1e-12))
+    }
+
+    #[test]
+    fn quaternion_and_matrix_round_trip() {
+        for (yaw, pitch) in [(0.0, 0.0), (1.0, 0.3), (-2.9, -1.2), (3.1, 1.5), (0.5, 3.0)] {
+            let r = Mat3::rot_z(yaw).mul_mat(&Mat3::rot_y(pitch));
+            let q = Quat::from_mat3(&r);
+            assert!(q.w >= 0.0);
+            assert!(close(&q.to_mat3(), &r), "yaw {yaw} pitch {pitch}");
+        }
+        let q = Quat::from_yaw(0.7);
+        assert!(close(&q.to_mat3(), &Mat3::rot_z(0.7)));
+    }
+
+    #[test]
+    fn pose_composition_applies_child_then_parent() {
+        let parent = Pose2::new(1.0, 2.0, std::f64::consts::FRAC_PI_2).to_pose3();
+        let child = Pose3::new(Vec3::new(0.5, 0.0, 0.3), Quat::IDENTITY);
+        let p = parent.compose(&child).transform_point(Vec3::new(1.0, 0.0, 0.0));
+        let q = parent.transform_point(child.transform_point(Vec3::new(1.0, 0.0, 0.0)));
+        assert!((p - q).norm() < 1e-12);
+        assert!((p - Vec3::new(1.0, 3.5, 0.3)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn wrap_angle_stays_in_range() {
+        for a in [-10.0, -std::f64::consts::PI, 0.0, 3.0, 7.0, 100.0] {
+            let w = wrap_angle(a);
+            assert!(w > -std::f64::consts::PI - 1e-12 && w <= std::f64::consts::PI);
+            assert!((a.cos() - w.cos()).abs() < 1e-9 && (a.sin() - w.sin()).abs() < 1e-9);
+        }
+    }
+}

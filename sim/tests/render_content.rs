@@ -204,3 +204,43 @@ fn depth_noise_is_reproducible_from_seed_and_sequence_number() {
     assert_ne!(a.depth_mm, d.depth_mm, "another seed draws other noise");
     assert_eq!(a.labels, c.labels, "noise leaves labels alone");
 }
+
+#[test]
+fn annotations_carry_the_sign_text_top_panel_first() {
+    let s = lac_sim::Scenario::builtin("danger_sign").unwrap();
+    let mut w = s.world.clone();
+    w.advance_to(1.5, s.routes[0].start, 0.05);
+    let robot = lac_sim::Robot::new(s.robot, s.routes[0].start);
+    let frame =
+        Renderer::new(lac_sim::CameraConfig::default()).unwrap().render_robot(&w, &robot, 0);
+    let sign = frame.annotation_by_label("danger sign").unwrap();
+    assert_eq!(sign.attributes.get("text").map(String::as_str), Some("DANGER / WET FLOOR"));
+    assert_eq!(sign.attributes.get("message").map(String::as_str), Some("DANGER WET FLOOR"));
+}
+
+#[test]
+fn wire_frame_validates_and_survives_the_binary_codec() {
+    let s = lac_sim::Scenario::builtin("seated_chair").unwrap();
+    let robot = lac_sim::Robot::new(s.robot, s.routes[1].start);
+    let cfg =
+        lac_sim::CameraConfig { noise_std_m: 0.01, seed: 3, ..lac_sim::CameraConfig::default() };
+    let frame = Renderer::new(cfg).unwrap().render_robot(&s.world, &robot, 17);
+    let wire = frame.to_rgbd("go1");
+    let limits = lac_shared::Limits::default();
+    wire.validate(&limits).expect("valid wire frame");
+    let bytes = lac_shared::codec::encode(&wire).unwrap();
+    let back: lac_shared::RgbdFrame = lac_shared::codec::decode(&bytes, &limits).unwrap();
+    assert_eq!(back, wire);
+    assert_eq!(back.header.seq, 17);
+    assert_eq!(back.header.intrinsics.fx, frame.intrinsics.fx);
+    assert_eq!(back.header.camera_to_base.rotation, frame.camera_to_base.rotation.to_array());
+    let labels = back.labels.unwrap();
+    assert_eq!(labels.ids, frame.labels);
+    let chair = frame.annotation_by_label("chair with a seated person").unwrap();
+    assert_eq!(labels.label_of(chair.instance_id), Some("chair with a seated person"));
+    // Depth in metres agrees pixel by pixel.
+    for i in (0..frame.depth_mm.len()).step_by(97) {
+        let want = (frame.depth_mm[i] > 0).then(|| f32::from(frame.depth_mm[i]) * 0.001);
+        assert_eq!(back.depth.depth_m(i), want);
+    }
+}

@@ -9,6 +9,7 @@ pub mod frame;
 pub mod raycast;
 pub mod scene;
 pub mod shade;
+pub mod wire;
 
 pub use camera::{CameraConfig, Intrinsics};
 pub use export::{ExportError, write_frame};
@@ -286,6 +287,27 @@ fn noise_seed(seed: u64, seq: u64, row: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The text printed on each instance (its own signs and its parts'), top panel first,
+/// panels joined by " / " and line breaks read as spaces.
+fn sign_texts(world: &World) -> std::collections::HashMap<usize, String> {
+    let mut panels: Vec<(usize, f64, String)> = world
+        .objects()
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.visible)
+        .filter_map(|(i, o)| {
+            let text = o.sign.as_ref()?.text.split_whitespace().collect::<Vec<_>>().join(" ");
+            Some((world.root_of(i), o.z_max, text))
+        })
+        .collect();
+    panels.sort_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)));
+    let mut out: std::collections::HashMap<usize, String> = std::collections::HashMap::new();
+    for (root, _, text) in panels {
+        out.entry(root).and_modify(|t| *t = format!("{t} / {text}")).or_insert(text);
+    }
+    out
+}
+
 /// Annotations of every instance with pixels in the label image.
 fn annotate(world: &World, width: u32, depth_mm: &[u16], labels: &[u16]) -> Vec<Annotation> {
     struct Acc {
@@ -307,17 +329,23 @@ fn annotate(world: &World, width: u32, depth_mm: &[u16], labels: &[u16]) -> Vec<
             a.min_mm = a.min_mm.min(mm);
         }
     }
+    let texts = sign_texts(world);
     acc.into_iter()
         .enumerate()
         .filter_map(|(id, a)| {
             let a = a?;
             let id = u16::try_from(id).ok()?;
-            let o = world.object(world.index_of_instance(id)?)?;
+            let index = world.index_of_instance(id)?;
+            let o = world.object(index)?;
+            let mut attributes = o.attributes.clone();
+            if let Some(text) = texts.get(&index) {
+                attributes.entry("text".to_string()).or_insert_with(|| text.clone());
+            }
             Some(Annotation {
                 instance_id: id,
                 name: o.name.clone(),
                 label: o.label.clone(),
-                attributes: o.attributes.clone(),
+                attributes,
                 pixel_count: a.count,
                 bbox: a.bbox,
                 min_depth_m: (a.min_mm != u16::MAX).then(|| f64::from(a.min_mm) / 1000.0),
