@@ -6,6 +6,7 @@ pub mod label_image;
 pub mod matching;
 pub mod onnx;
 pub mod raster;
+pub mod text_signs;
 
 use std::collections::BTreeMap;
 

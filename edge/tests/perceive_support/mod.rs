@@ -37,7 +37,7 @@ pub fn scripts() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../scripts/models")
 }
 
-fn run(python: &Path, args: &[&str]) {
+fn run(python: &Path, args: &[&str]) -> String {
     let out = Command::new(python).args(args).output().expect("python runs");
     assert!(
         out.status.success(),
@@ -45,6 +45,7 @@ fn run(python: &Path, args: &[&str]) {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
+    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 /// Generated Grounding DINO / EdgeSAM test models, tokenizer, manifest and scene.
@@ -71,14 +72,26 @@ pub fn ppocr_models(python: &Path) -> PathBuf {
     .clone()
 }
 
-/// Renders text with Pillow (scripts/models/render_sign.py): returns the PNG path.
-pub fn render(python: &Path, name: &str, args: &[&str]) -> PathBuf {
+/// Renders a sign with Pillow (scripts/models/render_sign.py): the PNG path and the
+/// measured box of each line.
+pub fn render(python: &Path, name: &str, args: &[&str]) -> (PathBuf, Vec<(String, [usize; 4])>) {
     let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let script = scripts().join("render_sign.py");
     let mut all = vec![script.to_str().unwrap(), path.to_str().unwrap()];
     all.extend_from_slice(args);
-    run(python, &all);
-    path
+    let report: serde_json::Value = serde_json::from_str(&run(python, &all)).unwrap();
+    let lines = report["lines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| {
+            (
+                l["text"].as_str().unwrap().to_string(),
+                serde_json::from_value(l["box"].clone()).unwrap(),
+            )
+        })
+        .collect();
+    (path, lines)
 }
 
 pub fn load_rgb(path: &Path) -> RgbImage {

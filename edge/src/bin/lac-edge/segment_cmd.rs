@@ -8,6 +8,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 use lac_edge::map::Anxiety;
 use lac_edge::perceive::onnx::{GroundedConfig, GroundedSegmenter, RuntimeConfig};
+use lac_edge::perceive::text_signs::{SignReader, SignReaderConfig};
 use lac_edge::perceive::{HazardQuery, Segmentation, Segmenter};
 use lac_shared::{CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Pose3, RgbdFrame};
 use serde_json::json;
@@ -70,6 +71,14 @@ fn backend(args: &SegmentArgs) -> anyhow::Result<Box<dyn Segmenter>> {
                 ..GroundedConfig::default()
             };
             Ok(Box::new(GroundedSegmenter::new(config)?))
+        }
+        "text-signs" => {
+            let config = SignReaderConfig {
+                models: args.models.clone().unwrap_or_else(|| SignReaderConfig::default().models),
+                runtime,
+                ..SignReaderConfig::default()
+            };
+            Ok(Box::new(SignReader::new(config)?))
         }
         other => bail!("unknown backend `{other}` (expected onnx-grounded or text-signs)"),
     }
