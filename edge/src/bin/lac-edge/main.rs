@@ -5,6 +5,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod plan_cmd;
+mod run;
+mod run_cmd;
 mod segment_cmd;
 
 #[derive(Debug, Parser)]
@@ -18,6 +20,8 @@ struct Cli {
 enum Command {
     /// Plan once with D* Lite on a saved cost grid (.npy) and print the path.
     Plan(plan_cmd::PlanArgs),
+    /// Run the onboard process: frames in over zenoh, cost maps and commands out.
+    Run(run_cmd::RunArgs),
     /// Run a perception backend once on an image and print what it found.
     Segment(segment_cmd::SegmentArgs),
 }
@@ -26,6 +30,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Plan(args) => plan_cmd::run(args),
+        Command::Run(args) => run_cmd::run(args),
         Command::Segment(args) => segment_cmd::run(args),
     };
     match result {

@@ -1,0 +1,263 @@
+//! The zenoh/tokio shell around the edge core: opens the session, declares the
+//! liveliness token, publishers and subscribers, starts the core loop on its own thread,
+//! and on SIGINT/SIGTERM stops the inputs, lets the loop write its final snapshot, then
+//! undeclares everything and closes the session.
+
+use std::sync::Arc;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, anyhow};
+use lac_edge::core::EdgeCore;
+use tracing::{error, info, warn};
+use zenoh::qos::{CongestionControl, Priority};
+use zenoh::sample::SampleKind;
+
+use super::clock::RobotClock;
+use super::cloud_query::QueryLauncher;
+use super::config::RunConfig;
+use super::core_loop::{CoreLoop, CoreLoopParts, Outputs, Periods};
+use super::events::{Arrived, Event};
+use super::latest::LatestSlot;
+use super::segmenter;
+use super::snapshots::{self, Restore, SnapshotWriter};
+
+/// How long shutdown waits for the core loop (final snapshot included).
+const SHUTDOWN_WAIT: Duration = Duration::from_secs(30);
+
+fn zerr(what: &'static str) -> impl Fn(zenoh::Error) -> anyhow::Error {
+    move |e| anyhow!("{what}: {e}")
+}
+
+/// Builds the core, restoring the map snapshot when configured and present.
+fn build_core(config: &RunConfig) -> anyhow::Result<EdgeCore> {
+    let segmenter = segmenter::build(&config.segmenter)?;
+    let mut core = EdgeCore::new(config.edge.clone(), segmenter)?;
+    if let (Some(path), true) = (&config.snapshot.path, config.snapshot.restore) {
+        let restore = match snapshots::read_existing(path) {
+            Restore::Loaded(snapshot) => {
+                let hazard_cells = snapshot.hazard_accepted.iter().filter(|&&a| a).count();
+                match core.restore_snapshot(snapshot) {
+                    Ok(()) => {
+                        info!(path = %path.display(), hazard_cells, "map restored");
+                        None
+                    }
+                    Err(e) => Some(snapshots::set_aside(path, e.to_string())),
+                }
+            }
+            other => Some(other),
+        };
+        match restore {
+            None => {}
+            Some(Restore::Absent) => info!(path = %path.display(), "no map snapshot yet"),
+            Some(Restore::Rejected { reason, moved_to }) => {
+                core.count_rejected("snapshot_rejected");
+                error!(
+                    path = %path.display(),
+                    %reason,
+                    moved_to = ?moved_to,
+                    "map snapshot not restored; starting with an empty map"
+                );
+            }
+            Some(Restore::Loaded(_)) => {}
+        }
+    }
+    if let Some(goal) = config.goal {
+        core.set_goal(goal.into());
+    }
+    Ok(core)
+}
+
+/// Runs the edge until SIGINT or SIGTERM.
+pub async fn run(config: RunConfig) -> anyhow::Result<()> {
+    let started = Instant::now();
+    // Watch the signals before anything slow, so an early SIGTERM is a clean stop too.
+    let mut signals = Signals::new()?;
+    let keys = config.keys()?;
+    let id = config.robot_id()?;
+    let core = build_core(&config)?;
+
+    let zenoh_config = config.zenoh.to_config().map_err(|e| anyhow!("`zenoh`: {e}"))?;
+    let session = zenoh::open(zenoh_config).await.map_err(zerr("cannot open the zenoh session"))?;
+
+    let publisher = |key: String, priority: Priority, express: bool| {
+        let session = session.clone();
+        async move {
+            session
+                .declare_publisher(key)
+                .congestion_control(CongestionControl::Drop)
+                .priority(priority)
+                .express(express)
+                .await
+                .map_err(zerr("cannot declare a publisher"))
+        }
+    };
+    let outputs = Outputs {
+        cmd_vel: publisher(keys.cmd_vel(&id), Priority::InteractiveHigh, true).await?,
+        costmap: publisher(keys.costmap(&id), Priority::DataLow, false).await?,
+        hazards: publisher(keys.hazards(&id), Priority::Data, false).await?,
+        status: publisher(keys.status(&id), Priority::Data, false).await?,
+    };
+
+    let (events_tx, events_rx) = mpsc::channel::<Event>();
+    let frames = Arc::new(LatestSlot::<Arrived>::new());
+
+    let snapshot_writer = match &config.snapshot.path {
+        Some(path) => {
+            let tx = events_tx.clone();
+            let writer = SnapshotWriter::start(path.clone(), move |result| {
+                let _ = tx.send(Event::SnapshotWritten(result));
+            })
+            .context("cannot start the snapshot writer")?;
+            Some(writer)
+        }
+        None => None,
+    };
+
+    let queries = QueryLauncher {
+        session: session.clone(),
+        runtime: tokio::runtime::Handle::current(),
+        key: keys.reason(&id),
+        timeout: Duration::from_secs_f64(config.edge.cloud.query_timeout_s),
+        events: events_tx.clone(),
+    };
+    let summary = config.publish.summary_interval_s;
+    let core_loop = CoreLoop::new(CoreLoopParts {
+        core,
+        limits: config.limits.clone(),
+        clock: RobotClock::new(started),
+        frames: frames.clone(),
+        events: events_rx,
+        outputs,
+        queries,
+        snapshots: snapshot_writer,
+        periods: Periods {
+            status: Duration::from_secs_f64(config.publish.status_interval_s),
+            snapshot: Duration::from_secs_f64(config.snapshot.interval_s),
+            summary: (summary > 0.0).then(|| Duration::from_secs_f64(summary)),
+        },
+    });
+    let (done_tx, mut done_rx) = tokio::sync::oneshot::channel::<()>();
+    let core_thread = std::thread::Builder::new()
+        .name("lac-edge-core".into())
+        .spawn(move || {
+            core_loop.run();
+            let _ = done_tx.send(());
+        })
+        .context("cannot start the core thread")?;
+
+    // Inputs, declared once the loop is ready for them.
+    let rgbd = {
+        let (frames, tx) = (frames.clone(), events_tx.clone());
+        session
+            .declare_subscriber(keys.rgbd(&id))
+            .callback(move |sample| {
+                let arrived = Arrived { payload: sample.payload().clone(), at: Instant::now() };
+                if frames.offer(arrived) {
+                    let _ = tx.send(Event::FrameReady);
+                }
+            })
+            .await
+            .map_err(zerr("cannot subscribe to frames"))?
+    };
+    let goal = {
+        let tx = events_tx.clone();
+        session
+            .declare_subscriber(keys.goal(&id))
+            .callback(move |sample| {
+                let _ = tx.send(Event::Goal(sample.payload().to_bytes().into_owned()));
+            })
+            .await
+            .map_err(zerr("cannot subscribe to goals"))?
+    };
+    let cloud_health = {
+        let tx = events_tx.clone();
+        session
+            .liveliness()
+            .declare_subscriber(keys.health_cloud_wildcard())
+            .history(true)
+            .callback(move |sample| {
+                let alive = sample.kind() == SampleKind::Put;
+                let key = sample.key_expr().to_string();
+                let _ = tx.send(Event::CloudToken { key, alive });
+            })
+            .await
+            .map_err(zerr("cannot watch cloud liveliness"))?
+    };
+    let token = session
+        .liveliness()
+        .declare_token(keys.health_edge(&id))
+        .await
+        .map_err(zerr("cannot declare the liveliness token"))?;
+    info!(
+        robot = %id,
+        rgbd = %keys.rgbd(&id),
+        reason = %keys.reason(&id),
+        segmenter = %config.segmenter,
+        zid = %session.zid(),
+        "edge running"
+    );
+
+    let ended_by_itself = tokio::select! {
+        signal = signals.next() => {
+            info!(signal, "shutting down");
+            false
+        }
+        _ = &mut done_rx => true,
+    };
+
+    // Stop the inputs, then let the loop finish (final snapshot, last status).
+    for (what, result) in [("frames", rgbd.undeclare().await), ("goals", goal.undeclare().await)] {
+        if let Err(e) = result {
+            warn!(what, error = %e, "cannot undeclare a subscriber");
+        }
+    }
+    let _ = events_tx.send(Event::Shutdown);
+    drop(events_tx);
+    let core_stopped =
+        ended_by_itself || tokio::time::timeout(SHUTDOWN_WAIT, &mut done_rx).await.is_ok();
+    let core_panicked = if core_stopped {
+        core_thread.join().is_err()
+    } else {
+        error!("the core loop did not stop in time");
+        false
+    };
+    if let Err(e) = token.undeclare().await {
+        warn!(error = %e, "cannot undeclare the liveliness token");
+    }
+    if let Err(e) = cloud_health.undeclare().await {
+        warn!(error = %e, "cannot undeclare the liveliness subscriber");
+    }
+    if let Err(e) = session.close().await {
+        warn!(error = %e, "cannot close the zenoh session");
+    }
+    if core_panicked || ended_by_itself || !core_stopped {
+        return Err(anyhow!("the core loop stopped unexpectedly"));
+    }
+    info!("edge stopped");
+    Ok(())
+}
+
+/// SIGTERM and SIGINT, registered at once.
+struct Signals {
+    terminate: tokio::signal::unix::Signal,
+    interrupt: tokio::signal::unix::Signal,
+}
+
+impl Signals {
+    fn new() -> anyhow::Result<Self> {
+        use tokio::signal::unix::{SignalKind, signal};
+        Ok(Self {
+            terminate: signal(SignalKind::terminate()).context("cannot watch SIGTERM")?,
+            interrupt: signal(SignalKind::interrupt()).context("cannot watch SIGINT")?,
+        })
+    }
+
+    /// The name of the next signal that arrives.
+    async fn next(&mut self) -> &'static str {
+        tokio::select! {
+            _ = self.terminate.recv() => "SIGTERM",
+            _ = self.interrupt.recv() => "SIGINT",
+        }
+    }
+}
