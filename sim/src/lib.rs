@@ -8,6 +8,7 @@
 
 pub mod collision;
 pub mod events;
+pub mod experiment;
 pub mod font;
 pub mod geom;
 pub mod render;

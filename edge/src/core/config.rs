@@ -48,6 +48,8 @@ impl Default for EdgeConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct KeyframeConfig {
+    /// Send keyframes at all (off for methods without a reasoner).
+    pub enabled: bool,
     /// A new request starts when the previous one finished and at least this long after
     /// the previous request started (the paper: as soon as the VLM is free).
     pub min_interval_s: f64,
@@ -57,7 +59,7 @@ pub struct KeyframeConfig {
 
 impl Default for KeyframeConfig {
     fn default() -> Self {
-        Self { min_interval_s: 0.0, jpeg_quality: 85 }
+        Self { enabled: true, min_interval_s: 0.0, jpeg_quality: 85 }
     }
 }
 

@@ -139,6 +139,13 @@ impl EdgeCore {
         self.map.as_mut()
     }
 
+    /// Uses `engine` as the map (e.g. one built on a prior map) instead of creating one
+    /// at the first frame.
+    pub fn install_map(&mut self, engine: CostMapEngine) {
+        self.map = Some(engine);
+        self.planner = None;
+    }
+
     /// Restores hazard memory from a snapshot; applied when the first frame arrives.
     pub fn restore_snapshot(&mut self, snapshot: MapSnapshot) -> Result<(), CoreError> {
         snapshot.validate()?;
@@ -439,6 +446,9 @@ impl EdgeCore {
         now: f64,
         sign_texts: Vec<String>,
     ) -> Option<KeyframeRequest> {
+        if !self.config.keyframe.enabled {
+            return None;
+        }
         if let Some(f) = &self.in_flight {
             if now - f.sent_at <= self.config.cloud.query_timeout_s {
                 return None;

@@ -105,6 +105,8 @@ impl Default for DepthEdgeFilter {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ObstacleConfig {
+    /// Update obstacles from depth (off: plan on the prior map alone).
+    pub online: bool,
     /// Added when a point in the height band lands in the cell.
     pub hit_log_odds: f32,
     /// Added when a ray passes through the cell (negative).
@@ -120,6 +122,7 @@ pub struct ObstacleConfig {
 impl Default for ObstacleConfig {
     fn default() -> Self {
         Self {
+            online: true,
             hit_log_odds: 0.9,
             miss_log_odds: -0.4,
             min_log_odds: -2.0,

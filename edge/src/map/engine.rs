@@ -173,8 +173,11 @@ impl CostMapEngine {
             masks,
             &mut self.observation,
         )?;
-        let obstacle_changed =
-            self.obstacle.integrate(&self.config.obstacle, &self.geometry, &self.observation);
+        let obstacle_changed = if self.config.obstacle.online {
+            self.obstacle.integrate(&self.config.obstacle, &self.geometry, &self.observation)
+        } else {
+            CellRect::default()
+        };
         let forgetting = !matches!(self.config.hazard.forgetting, ForgettingPolicy::Off);
         if forgetting {
             self.collect_in_view();

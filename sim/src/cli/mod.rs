@@ -1,5 +1,6 @@
 //! Command line of `lac-sim`: one subcommand per file.
 
+mod experiment;
 mod render;
 mod render_bench;
 
@@ -14,6 +15,10 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The paper's experiment: every method on every scenario, success table, results and pictures.
+    Experiment(experiment::ExperimentArgs),
+    /// Runs of one scenario file with one method; also writes the final map layers.
+    Run(experiment::RunArgs),
     /// Render one camera frame of a scenario at a time and write PNGs to a directory.
     Render(render::RenderArgs),
     /// Measure render times along a route.
@@ -23,6 +28,8 @@ enum Command {
 impl Cli {
     pub fn run(self) -> anyhow::Result<()> {
         match self.command {
+            Command::Experiment(a) => experiment::experiment(a),
+            Command::Run(a) => experiment::run(a),
             Command::Render(a) => render::run(a),
             Command::RenderBench(a) => render_bench::run(a),
         }

@@ -1,0 +1,394 @@
+//! One simulated run: the world, the robot, the camera and the edge core in one loop on
+//! a virtual clock, with the reasoner's latency modelled in simulated time. The outcome
+//! (success, collision, timing, clearances) comes from the simulation alone.
+
+use std::collections::BTreeMap;
+
+use lac_cloud::reason::oracle::{ModelledLatency, SceneOracle};
+use lac_edge::core::{EdgeConfig, EdgeCore, PlanState};
+use lac_edge::map::{CostMapEngine, EventGaussian, GridGeometry};
+use lac_edge::perceive::LabelImageSegmenter;
+use lac_shared::{Goal, HazardReport};
+use rand::{Rng, SeedableRng, rngs::SmallRng};
+use serde::{Deserialize, Serialize};
+
+use super::e2map::{E2MapConfig, event_gaussians, prebuilt_map};
+use super::method::Method;
+use crate::collision::{clearance_to, first_contact, is_obstacle};
+use crate::render::{CameraConfig, Renderer};
+use crate::robot::{Robot, VelocityCommand};
+use crate::scenario::Scenario;
+
+/// Settings shared by every run of an experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    pub edge: EdgeConfig,
+    pub camera: CameraConfig,
+    pub camera_rate_hz: f64,
+    pub physics_dt_s: f64,
+    /// Modelled VLM cycle (reasoner + evaluator) in simulated seconds, with uniform jitter.
+    pub vlm_latency_s: f64,
+    pub vlm_jitter_s: f64,
+    pub e2map: E2MapConfig,
+    /// Frames kept for the LaC picture strip.
+    pub strip_frames: usize,
+    /// A hazard encounter: footprint clearance to a hazard object below this.
+    pub encounter_clearance_m: f64,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        let mut edge = EdgeConfig::default();
+        edge.map.width = 240;
+        edge.map.height = 240;
+        edge.map.recenter_distance_m = 3.0;
+        edge.costmap_every_n_frames = u32::MAX;
+        edge.controller.threads = 1;
+        // One controller call per camera frame: the rollout step is the frame period.
+        edge.controller.dt = 0.1;
+        edge.controller.steps = 28;
+        Self {
+            edge,
+            camera: CameraConfig::default(),
+            camera_rate_hz: 10.0,
+            physics_dt_s: 0.02,
+            vlm_latency_s: 4.0,
+            vlm_jitter_s: 0.5,
+            e2map: E2MapConfig::default(),
+            strip_frames: 4,
+            encounter_clearance_m: 0.15,
+        }
+    }
+}
+
+/// Where a run ended against an object.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CollisionInfo {
+    pub object: String,
+    pub label: String,
+    pub time_s: f64,
+    pub x: f64,
+    pub y: f64,
+}
+
+/// The record of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    pub scenario: String,
+    pub route: String,
+    pub method: Method,
+    pub run: usize,
+    pub seed: u64,
+    pub success: bool,
+    pub collision: Option<CollisionInfo>,
+    pub timed_out: bool,
+    pub time_s: f64,
+    pub path_length_m: f64,
+    /// Smallest footprint clearance to each hazard object (objects that events move).
+    pub min_clearance_m: BTreeMap<String, f64>,
+    pub hazard_encounters: usize,
+    pub events: Vec<(String, f64)>,
+    pub keyframes: u64,
+    pub reports: u64,
+    /// Experience Gaussians this run added (learning methods).
+    pub experience_added: usize,
+    #[serde(skip)]
+    pub trajectory: Vec<(f64, f64)>,
+    #[serde(skip)]
+    pub strip: Vec<StripFrame>,
+    #[serde(skip)]
+    pub final_map: Option<MapLayers>,
+}
+
+/// One camera frame for the picture strip: RGB, hazard mask and the report in use.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StripFrame {
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<u8>,
+    pub hazard_mask: Vec<bool>,
+    pub time_s: f64,
+    pub hazards: Vec<(String, u8)>,
+    pub reasoning: String,
+}
+
+/// The final map of a run, for pictures and files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapLayers {
+    pub geometry: GridGeometry,
+    pub anxiety: Vec<f32>,
+    pub obstacle: Vec<f32>,
+    pub hazard_cost: Vec<f32>,
+    pub experience: Vec<f32>,
+    pub fused: Vec<f32>,
+    pub known: Vec<bool>,
+}
+
+impl MapLayers {
+    fn of(map: &CostMapEngine) -> Self {
+        let g = *map.geometry();
+        Self {
+            geometry: g,
+            anxiety: map.anxiety_levels_f32(),
+            obstacle: map.obstacle_f32(),
+            hazard_cost: map.hazard_cost().to_vec(),
+            experience: map.experience().values().to_vec(),
+            fused: map.fused().to_vec(),
+            known: (0..g.len()).map(|i| map.known(i)).collect(),
+        }
+    }
+}
+
+/// What one run needs.
+pub struct RunSpec<'a> {
+    pub scenario: &'a Scenario,
+    pub route: usize,
+    pub method: Method,
+    pub run: usize,
+    pub seed: u64,
+}
+
+/// Objects that an event moves, shows or changes: the scenario's hazards.
+pub fn hazard_objects(scenario: &Scenario) -> Vec<usize> {
+    let mut out: Vec<usize> = scenario
+        .world
+        .events()
+        .events()
+        .iter()
+        .flat_map(|e| e.actions.iter().map(|a| a.action.object()))
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// Runs one route once. `experience` carries the posterior between runs of learning methods.
+pub fn run_once(
+    spec: &RunSpec<'_>,
+    config: &RunConfig,
+    oracle: &SceneOracle,
+    experience: &mut Vec<EventGaussian>,
+) -> anyhow::Result<RunResult> {
+    let scenario = spec.scenario;
+    let route = scenario
+        .routes
+        .get(spec.route)
+        .ok_or_else(|| anyhow::anyhow!("scenario {} has no route {}", scenario.name, spec.route))?;
+    let mut world = scenario.world.clone();
+    let mut robot = Robot::new(scenario.robot, route.start);
+    let mut camera = config.camera.clone();
+    camera.seed = spec.seed;
+    let renderer = Renderer::new(camera)?;
+    let mut edge = config.edge.clone();
+    edge.seed = spec.seed;
+    edge.controller.footprint_radius = scenario.robot.radius;
+    edge.map.inflation.inscribed_radius_m = scenario.robot.radius;
+    edge.map.obstacle.online = spec.method.senses_obstacles();
+    edge.keyframe.enabled = spec.method.uses_reasoner();
+    let start = route.start.position();
+    let mut core = EdgeCore::new(edge.clone(), Box::new(LabelImageSegmenter::new()))?;
+    let mut map = if spec.method == Method::E2Map {
+        let prior = prebuilt_map(&scenario.world, edge.map.resolution, scenario.robot.height);
+        CostMapEngine::with_geometry(
+            edge.map.clone(),
+            GridGeometry::centered(
+                edge.map.width,
+                edge.map.height,
+                edge.map.resolution,
+                start.x,
+                start.y,
+            ),
+            Some(prior),
+        )?
+    } else {
+        CostMapEngine::new(edge.map.clone(), start.x, start.y)?
+    };
+    if spec.method.learns_from_events() {
+        for e in experience.iter() {
+            map.add_event(*e)?;
+        }
+    }
+    core.install_map(map);
+    core.set_goal(Goal { x: route.goal.x, y: route.goal.y, yaw: None });
+
+    let hazards = hazard_objects(scenario);
+    let mut min_clearance: BTreeMap<String, f64> = BTreeMap::new();
+    let mut rng = SmallRng::seed_from_u64(spec.seed ^ 0x9e37_79b9_7f4a_7c15);
+    let mut pending: Vec<(f64, HazardReport)> = Vec::new();
+    let mut cmd = VelocityCommand::default();
+    let frame_period = 1.0 / config.camera_rate_hz;
+    let (mut t, mut next_frame, mut seq) = (0.0f64, 0.0f64, 0u64);
+    let mut trajectory = vec![(start.x, start.y)];
+    let mut strip: Vec<StripFrame> = Vec::new();
+    let mut candidates: Vec<StripFrame> = Vec::new();
+    let mut collision = None;
+    let mut success = false;
+    let mut near_missed: Vec<usize> = Vec::new();
+    let mut added = 0usize;
+    let mut reports = 0u64;
+    while t <= route.time_limit_s {
+        if t + 1e-9 >= next_frame {
+            pending.sort_by(|a, b| a.0.total_cmp(&b.0));
+            while pending.first().is_some_and(|p| p.0 <= t) {
+                let (_, report) = pending.remove(0);
+                if core.on_report(report, t).is_ok() {
+                    reports += 1;
+                }
+            }
+            let rendered = renderer.render_robot(&world, &robot, seq);
+            let mut frame = rendered.to_rgbd(&edge.robot_id);
+            frame.header.stamp = t;
+            seq += 1;
+            let out = core.on_frame(&frame, t)?;
+            cmd = VelocityCommand::new(out.cmd.linear_x, out.cmd.linear_y, out.cmd.angular_z);
+            if let Some(keyframe) = out.keyframe {
+                let latency =
+                    config.vlm_latency_s + rng.random_range(-1.0..=1.0) * config.vlm_jitter_s;
+                let latency = latency.max(0.0);
+                let split =
+                    ModelledLatency { reasoner_ms: latency * 775.0, evaluator_ms: latency * 225.0 };
+                match oracle.reason_with_latency(&keyframe, split) {
+                    Ok(report) => pending.push((t + latency, report)),
+                    Err(e) => core.on_keyframe_failed(keyframe.seq, t, &e.to_string()),
+                }
+            }
+            if spec.method.uses_reasoner() && !out.masks.is_empty() && config.strip_frames > 0 {
+                candidates.push(strip_frame(&frame, &core, t));
+            }
+            if matches!(out.plan, PlanState::Reached) {
+                success = true;
+                break;
+            }
+            next_frame += frame_period;
+        }
+        robot.step(robot.clamp_command(cmd), config.physics_dt_s);
+        t += config.physics_dt_s;
+        world.step(config.physics_dt_s, robot.pose());
+        let pos = robot.pose().position();
+        if trajectory.last().is_none_or(|&(x, y)| (x - pos.x).hypot(y - pos.y) >= 0.02) {
+            trajectory.push((pos.x, pos.y));
+        }
+        for &h in &hazards {
+            if let Some(o) = world.object(h) {
+                if o.visible {
+                    let c = clearance_to(o, pos, scenario.robot.radius);
+                    let e = min_clearance.entry(o.name.clone()).or_insert(f64::INFINITY);
+                    *e = e.min(c);
+                }
+            }
+        }
+        if let Some(contact) =
+            first_contact(&world, pos, scenario.robot.radius, scenario.robot.height)
+        {
+            if spec.method.learns_from_events() {
+                let g = event_gaussians(
+                    &world,
+                    contact.object,
+                    pos,
+                    config.e2map.collision_emotion,
+                    &config.e2map,
+                );
+                added += g.len();
+                experience.extend(g);
+            }
+            collision = Some(CollisionInfo {
+                object: contact.name,
+                label: contact.label,
+                time_s: t,
+                x: pos.x,
+                y: pos.y,
+            });
+            break;
+        }
+        if spec.method.learns_from_events() {
+            for (i, o) in world.objects().iter().enumerate() {
+                if is_obstacle(o, scenario.robot.height)
+                    && !near_missed.contains(&i)
+                    && hazards.contains(&i)
+                    && clearance_to(o, pos, scenario.robot.radius)
+                        < config.e2map.near_miss_clearance_m
+                {
+                    near_missed.push(i);
+                    let g = event_gaussians(
+                        &world,
+                        i,
+                        pos,
+                        config.e2map.near_miss_emotion,
+                        &config.e2map,
+                    );
+                    added += g.len();
+                    experience.extend(g);
+                }
+            }
+        }
+        if route.is_reached(pos) {
+            success = true;
+            break;
+        }
+    }
+    // Keep evenly spaced strip frames.
+    if !candidates.is_empty() {
+        let n = config.strip_frames.min(candidates.len());
+        for k in 0..n {
+            strip.push(
+                candidates[k * (candidates.len() - 1) / n.max(2).saturating_sub(1).max(1)].clone(),
+            );
+        }
+    }
+    let path_length = trajectory.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum();
+    let hazard_encounters =
+        min_clearance.values().filter(|&&c| c < config.encounter_clearance_m).count();
+    let counters = core.counters();
+    Ok(RunResult {
+        scenario: scenario.name.clone(),
+        route: route.name.clone(),
+        method: spec.method,
+        run: spec.run,
+        seed: spec.seed,
+        success: success && collision.is_none(),
+        timed_out: !success && collision.is_none(),
+        collision,
+        time_s: t,
+        path_length_m: path_length,
+        min_clearance_m: min_clearance,
+        hazard_encounters,
+        events: world.fired_events().iter().map(|e| (e.name.clone(), e.time)).collect(),
+        keyframes: counters.get("keyframes_sent").copied().unwrap_or(0),
+        reports,
+        experience_added: added,
+        trajectory,
+        strip,
+        final_map: core.map().map(MapLayers::of),
+    })
+}
+
+fn strip_frame(frame: &lac_shared::RgbdFrame, core: &EdgeCore, t: f64) -> StripFrame {
+    let hazards = core.active_hazards(t);
+    let labels = frame.labels.as_ref();
+    let queries = core.hazard_queries();
+    let mut seg = LabelImageSegmenter::new();
+    let masks = lac_edge::perceive::Segmenter::segment(&mut seg, frame, queries)
+        .map(|s| s.masks)
+        .unwrap_or_default();
+    let n = (frame.color.width * frame.color.height) as usize;
+    let mut hazard_mask = vec![false; n];
+    for m in &masks {
+        for (slot, &v) in hazard_mask.iter_mut().zip(&m.mask) {
+            *slot |= v != 0;
+        }
+    }
+    let _ = labels;
+    let report = hazards.report.as_ref();
+    StripFrame {
+        width: frame.color.width,
+        height: frame.color.height,
+        rgb: frame.color.data.clone(),
+        hazard_mask,
+        time_s: t,
+        hazards: report
+            .map(|r| r.hazards.iter().map(|h| (h.label.clone(), h.anxiety)).collect())
+            .unwrap_or_default(),
+        reasoning: report.map(|r| r.hazard_reasoning.clone()).unwrap_or_default(),
+    }
+}
