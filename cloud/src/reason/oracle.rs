@@ -371,6 +371,39 @@ mod tests {
     }
 
     #[test]
+    fn the_shipped_scenario_objects() {
+        // Labels and attributes as the simulator's scenario files write them.
+        let oracle = SceneOracle::new(KnowledgeTable::builtin(), OracleSettings::default());
+        let objects = vec![
+            object("danger sign", &[("message", "DANGER WET FLOOR"), ("text", "WET\nFLOOR")]),
+            object("wet floor", &[("slippery", "true")]),
+            object("closed door", &[("state", "closed"), ("material", "wood")]),
+            object("door frame", &[]),
+            object("open door", &[("state", "open")]),
+            object("chair with a seated person", &[("occupied", "true"), ("wheels", "true")]),
+            object("chair back", &[]),
+            object("chair", &[("occupied", "false"), ("wheels", "true")]),
+            object("standing person", &[]),
+            object("potted plant", &[]),
+        ];
+        let mut kf = keyframe(objects, &[]);
+        kf.previous_labels.clear();
+        let report = oracle.reason_now(&kf).unwrap();
+        let got: Vec<(&str, u8)> =
+            report.hazards.iter().map(|h| (h.label.as_str(), h.anxiety)).collect();
+        assert_eq!(
+            got,
+            [
+                ("danger sign", 3),
+                ("wet floor", 3),
+                ("closed door", 2),
+                ("chair with a seated person", 3),
+                ("standing person", 3)
+            ]
+        );
+    }
+
+    #[test]
     fn nothing_hazardous() {
         let oracle = SceneOracle::new(KnowledgeTable::builtin(), OracleSettings::default());
         let report = oracle
