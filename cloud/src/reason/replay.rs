@@ -159,6 +159,14 @@ impl Reasoner for ReplayReasoner {
 mod tests {
     use super::*;
     use lac_shared::Hazard;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn parse_never_panics(text in "(?s).{0,300}") {
+            let _ = ReplayReasoner::parse(&text, ReplayMode::InOrder);
+        }
+    }
 
     fn report(robot: &str, seq: u64, label: &str) -> HazardReport {
         HazardReport {
