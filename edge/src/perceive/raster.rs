@@ -93,6 +93,8 @@ pub fn axis_weights(n_in: usize, n_out: usize, keep: usize) -> AxisWeights {
 
 /// Bilinear resize of an interleaved `w x h x channels` image to `out_w x out_h`,
 /// returning only the top-left `keep_w x keep_h` of the result (a crop at no extra cost).
+/// Separable: source rows are first interpolated horizontally, then pairs of those rows
+/// vertically, which is the same arithmetic as interpolating each output pixel at once.
 #[allow(clippy::too_many_arguments)]
 pub fn resize_bilinear(
     src: &[f32],
@@ -107,19 +109,28 @@ pub fn resize_bilinear(
     let xs = axis_weights(w, out_w, keep_w);
     let ys = axis_weights(h, out_h, keep_h);
     let (kw, kh) = (xs.lo.len(), ys.lo.len());
-    let mut out = vec![0.0f32; kw * kh * channels];
+    let row_len = kw * channels;
+    let rows_needed = ys.hi.iter().copied().max().map_or(0, |m| m + 1);
+    // Horizontal pass over the source rows the vertical pass reads.
+    let mut rows = vec![0.0f32; rows_needed * row_len];
     let stride = w * channels;
-    for (oy, row_out) in out.chunks_exact_mut(kw * channels).enumerate() {
-        let (r0, r1, fy) = (ys.lo[oy] * stride, ys.hi[oy] * stride, ys.frac[oy]);
-        let gy = 1.0 - fy;
+    for (y, row) in rows.chunks_exact_mut(row_len.max(1)).enumerate().take(rows_needed) {
+        let line = &src[y * stride..(y + 1) * stride];
         for ox in 0..kw {
             let (c0, c1, fx) = (xs.lo[ox] * channels, xs.hi[ox] * channels, xs.frac[ox]);
             let gx = 1.0 - fx;
             for c in 0..channels {
-                let top = src[r0 + c0 + c] * gx + src[r0 + c1 + c] * fx;
-                let bottom = src[r1 + c0 + c] * gx + src[r1 + c1 + c] * fx;
-                row_out[ox * channels + c] = top * gy + bottom * fy;
+                row[ox * channels + c] = line[c0 + c] * gx + line[c1 + c] * fx;
             }
+        }
+    }
+    let mut out = vec![0.0f32; kh * row_len];
+    for (oy, row_out) in out.chunks_exact_mut(row_len.max(1)).enumerate().take(kh) {
+        let top = &rows[ys.lo[oy] * row_len..(ys.lo[oy] + 1) * row_len];
+        let bottom = &rows[ys.hi[oy] * row_len..(ys.hi[oy] + 1) * row_len];
+        let (fy, gy) = (ys.frac[oy], 1.0 - ys.frac[oy]);
+        for ((o, t), b) in row_out.iter_mut().zip(top).zip(bottom) {
+            *o = t * gy + b * fy;
         }
     }
     out

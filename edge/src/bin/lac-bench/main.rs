@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 
 mod map;
 mod mppi;
+mod perceive;
 mod plan;
 mod reference_map;
 
@@ -38,6 +39,14 @@ enum Bench {
         #[arg(long)]
         json: bool,
     },
+    /// Sign reader and grounded pipeline per 640x480 frame, Rust against Python onnxruntime.
+    Perceive {
+        #[arg(long)]
+        json: bool,
+        /// Timed frames per case.
+        #[arg(long, default_value_t = 10)]
+        frames: usize,
+    },
 }
 
 fn main() -> anyhow::Result<()> {
@@ -45,5 +54,6 @@ fn main() -> anyhow::Result<()> {
         Bench::Map { json, quick, case } => map::run(json, quick, case.as_deref()),
         Bench::Mppi { json } => mppi::run(json),
         Bench::Plan { json } => plan::run(json),
+        Bench::Perceive { json, frames } => perceive::run(json, frames),
     }
 }
