@@ -31,6 +31,22 @@ fn brute_force(
     method: &SigmaMethod,
     truncation: f64,
 ) -> Vec<f64> {
+    brute_force_footprint(width, height, resolution, hazards, offset, method, truncation, 0.0)
+}
+
+/// The same for a disc of radius `footprint` at each cell: the highest cost it touches,
+/// i.e. each kernel evaluated at `max(d - footprint, 0)`.
+#[allow(clippy::too_many_arguments)]
+fn brute_force_footprint(
+    width: usize,
+    height: usize,
+    resolution: f64,
+    hazards: &HashMap<(i64, i64), u8>,
+    offset: (i64, i64),
+    method: &SigmaMethod,
+    truncation: f64,
+    footprint: f64,
+) -> Vec<f64> {
     let mut out = vec![0.0f64; width * height];
     for (&(gx, gy), &a) in hazards {
         if a == 0 {
@@ -40,7 +56,9 @@ fn brute_force(
         let s = sigma(method, a);
         for y in 0..height as i64 {
             for x in 0..width as i64 {
-                let d = (((x - hx).pow(2) + (y - hy).pow(2)) as f64).sqrt() * resolution;
+                let d = ((((x - hx).pow(2) + (y - hy).pow(2)) as f64).sqrt() * resolution
+                    - footprint)
+                    .max(0.0);
                 if d <= truncation * s * (1.0 + 1e-9) {
                     let v = (-(d * d) / (2.0 * s * s)).exp() * f64::from(a) / 3.0;
                     let slot = &mut out[(y as usize) * width + x as usize];
@@ -161,6 +179,12 @@ proptest! {
             }
             let levels: HashMap<(i64, i64), u8> = hazards.iter().map(|(k, v)| (*k, v.0)).collect();
             let expect = brute_force(width, height, resolution, &levels, offset, &method, truncation);
+            let under_footprint = brute_force_footprint(width, height, resolution, &levels, offset, &method, truncation, 0.3);
+            let planning = engine.planning_cost();
+            for i in 0..width * height {
+                let e = under_footprint[i].max(expect[i]);
+                prop_assert!((f64::from(planning[i]) - e).abs() <= 1e-5, "planning cell {} after {:?}: {} vs {}", i, op, planning[i], e);
+            }
             let got = engine.hazard_cost();
             let fused = engine.fused();
             let mut max_err = 0.0f64;
@@ -214,8 +238,10 @@ fn fusion_takes_the_max_of_obstacle_hazard_and_experience() {
     }
     let (changed, recentered) = engine.take_changes();
     assert!(!recentered);
-    let nonzero = engine.fused().iter().filter(|&&v| v > 0.0).count();
+    // Changes are reported for the planning grid (fused cost with footprint dilation).
+    let nonzero = engine.planning_cost().iter().filter(|&&v| v > 0.0).count();
     assert_eq!(changed.len(), nonzero, "every raised cell is reported once");
+    assert!(engine.planning_cost().iter().zip(engine.fused()).all(|(p, f)| p >= f));
     assert!(engine.take_changes().0.is_empty());
 }
 

@@ -42,6 +42,9 @@ pub struct CostMapEngine {
     fused: Vec<f32>,
     inflation: Inflation,
     inflated: Vec<f32>,
+    /// Hazard cost under the robot's footprint (for the planner).
+    footprint_propagator: Propagator,
+    footprint_hazard: Vec<f32>,
     planning: Vec<f32>,
     prior: Option<PriorMap>,
     projector: Projector,
@@ -88,6 +91,12 @@ impl CostMapEngine {
             fused: vec![0.0; n],
             inflation: Inflation::new(&config.inflation, geometry.resolution),
             inflated: vec![0.0; n],
+            footprint_propagator: Propagator::with_footprint(
+                &config.gaussian,
+                geometry.resolution,
+                if config.inflation.enabled { config.inflation.inscribed_radius_m } else { 0.0 },
+            ),
+            footprint_hazard: vec![0.0; n],
             planning: vec![0.0; n],
             prior,
             projector: Projector::default(),
@@ -150,7 +159,9 @@ impl CostMapEngine {
         &self.fused
     }
 
-    /// The planner's grid: the fused cost with obstacles inflated by the robot's size.
+    /// The planner's grid: the fused cost, obstacles inflated by the robot's size, and
+    /// the hazard cost the robot's footprint would touch (each kernel dilated by the
+    /// inscribed radius), so planned paths keep the body, not just its centre, clear.
     pub fn planning_cost(&self) -> &[f32] {
         &self.planning
     }
@@ -237,6 +248,14 @@ impl CostMapEngine {
         let cost_region = hazard_changed.expand(self.propagator.max_radius(), w, h);
         let stats =
             self.propagator.update(self.hazard.level(), w, h, cost_region, &mut self.hazard_cost);
+        let footprint_region = hazard_changed.expand(self.footprint_propagator.max_radius(), w, h);
+        self.footprint_propagator.update(
+            self.hazard.level(),
+            w,
+            h,
+            footprint_region,
+            &mut self.footprint_hazard,
+        );
         let inflation_region = obstacle_changed.expand(self.inflation.radius(), w, h);
         let obstacle = &self.obstacle;
         self.inflation.update(
@@ -246,7 +265,7 @@ impl CostMapEngine {
             inflation_region,
             &mut self.inflated,
         );
-        let fuse_region = cost_region.union(&inflation_region);
+        let fuse_region = footprint_region.union(&inflation_region);
         self.fuse(fuse_region);
         (stats, fuse_region)
     }
@@ -263,7 +282,7 @@ impl CostMapEngine {
                     .max(self.experience.value[i])
                     .min(1.0);
                 self.fused[i] = v;
-                let p = v.max(self.inflated[i]);
+                let p = v.max(self.inflated[i]).max(self.footprint_hazard[i]);
                 if p != self.planning[i] {
                     self.planning[i] = p;
                     if !self.change_pending[i] {
@@ -341,6 +360,13 @@ impl CostMapEngine {
         let obstacle = &self.obstacle;
         let (w, h) = (self.geometry.width, self.geometry.height);
         self.inflation.update(|i| obstacle.is_occupied(i), w, h, full, &mut self.inflated);
+        self.footprint_propagator.update(
+            self.hazard.level(),
+            w,
+            h,
+            full,
+            &mut self.footprint_hazard,
+        );
         self.fuse(full);
         stats
     }
@@ -391,6 +417,7 @@ impl CostMapEngine {
         shift_grid(&mut self.fused, w, h, dx, dy, 0.0);
         shift_grid(&mut self.inflated, w, h, dx, dy, 0.0);
         shift_grid(&mut self.planning, w, h, dx, dy, 0.0);
+        shift_grid(&mut self.footprint_hazard, w, h, dx, dy, 0.0);
         self.change_pending.fill(false);
         self.changed.clear();
         self.recentered = true;
@@ -404,6 +431,17 @@ impl CostMapEngine {
         // exposed cells may receive cost from cells that stayed: recompute both bands.
         for rect in shift_dirty_bands(w, h, dx, dy, r) {
             self.propagator.update(self.hazard.level(), w, h, rect, &mut self.hazard_cost);
+            self.fuse(rect);
+        }
+        let rf = self.footprint_propagator.max_radius();
+        for rect in shift_dirty_bands(w, h, dx, dy, rf) {
+            self.footprint_propagator.update(
+                self.hazard.level(),
+                w,
+                h,
+                rect,
+                &mut self.footprint_hazard,
+            );
             self.fuse(rect);
         }
         let ri = self.inflation.radius();

@@ -27,14 +27,30 @@ pub struct LevelKernel {
 }
 
 impl LevelKernel {
-    fn new(level: u8, sigma_m: f64, truncation_sigmas: f64, resolution: f64) -> Self {
-        let reach = truncation_sigmas * sigma_m / resolution * (1.0 + TRUNCATION_TOLERANCE);
+    /// The kernel of `level`; with `offset_m > 0` every distance is first reduced by the
+    /// offset (the cost a disc of that radius touches: the kernel dilated by the footprint).
+    fn new(
+        level: u8,
+        sigma_m: f64,
+        truncation_sigmas: f64,
+        resolution: f64,
+        offset_m: f64,
+    ) -> Self {
+        let cut_m = truncation_sigmas * sigma_m * (1.0 + TRUNCATION_TOLERANCE);
+        let reach = (cut_m + offset_m) / resolution;
         let max_d2 = (reach * reach).floor() as u64;
         let radius = max_d2.isqrt() as usize;
         let amplitude = f64::from(level) / 3.0;
-        let inv = resolution * resolution / (2.0 * sigma_m * sigma_m);
+        let inv = 1.0 / (2.0 * sigma_m * sigma_m);
         let lut: Vec<f32> = (0..=max_d2)
-            .map(|d2| (amplitude * (-(d2 as f64) * inv).exp()).clamp(0.0, 1.0) as f32)
+            .map(|d2| {
+                let d = ((d2 as f64).sqrt() * resolution - offset_m).max(0.0);
+                if d > cut_m {
+                    0.0
+                } else {
+                    (amplitude * (-(d * d) * inv).exp()).clamp(0.0, 1.0) as f32
+                }
+            })
             .collect();
         let mut rows = Vec::with_capacity(2 * radius + 1);
         let mut area = 0;
@@ -78,8 +94,20 @@ const EDT_CELL_COST: usize = 6;
 
 impl Propagator {
     pub fn new(config: &GaussianConfig, resolution: f64) -> Self {
+        Self::with_footprint(config, resolution, 0.0)
+    }
+
+    /// Propagation of the cost a robot of radius `footprint_m` centred at each cell
+    /// touches: each kernel evaluated at `max(d - footprint, 0)`.
+    pub fn with_footprint(config: &GaussianConfig, resolution: f64, footprint_m: f64) -> Self {
         let k = |l: u8| {
-            LevelKernel::new(l, config.sigma_for_level(l), config.truncation_sigmas, resolution)
+            LevelKernel::new(
+                l,
+                config.sigma_for_level(l),
+                config.truncation_sigmas,
+                resolution,
+                footprint_m,
+            )
         };
         Self {
             kernels: [k(1), k(2), k(3)],
