@@ -230,3 +230,83 @@ fn bad_config_is_refused_with_the_key_named() {
         assert!(stderr.contains(needle), "{text}: {stderr}");
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_burst_is_processed_newest_first_and_every_frame_is_accounted_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let session = test_session(port).await;
+    let k = keys();
+    let id = robot();
+    let mut cmds = collect(&session, k.cmd_vel(&id)).await;
+    let mut statuses = collect(&session, k.status(&id)).await;
+    let extra = "[edge.keyframe]\nmin_interval_s = 100.0";
+    let top = "goal = { x = 1.5, y = 0.0 }";
+    let mut edge = EdgeProcess::start(dir.path(), "edge", &config_toml(port, top, extra), &[]);
+    wait_for_edge(&session, &mut edge).await;
+
+    // 640x480 frames back to back, faster than the edge processes them.
+    let key = k.rgbd(&id);
+    let n = 24u64;
+    let frames: Vec<Vec<u8>> = (0..n)
+        .map(|seq| scene_frame(ROBOT, seq, stamp_of(seq), 640, 480).encode().unwrap())
+        .collect();
+    for bytes in frames {
+        session.put(&key, bytes).await.unwrap();
+    }
+    // Commands in arrival order until the newest frame's.
+    let last = stamp_of(n - 1);
+    let mut stamps = Vec::new();
+    while stamps.last() != Some(&last) {
+        let c = wait_for(&mut cmds, Duration::from_secs(10), decode_cmd, |_| true)
+            .await
+            .unwrap_or_else(|| panic!("the newest frame was not processed:\n{}", edge.log()));
+        stamps.push(c.stamp);
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    drain(&mut statuses);
+    let status =
+        wait_for(&mut statuses, Duration::from_secs(3), decode_status, |_| true).await.unwrap();
+    // Frames are processed in order, never twice, and every frame is either processed
+    // (one command each) or counted as dropped.
+    assert!(stamps.windows(2).all(|w| w[0] < w[1]), "{stamps:?}");
+    assert!(stamps.iter().all(|s| (0..n).any(|seq| stamp_of(seq) == *s)));
+    let dropped = counter(&status, "frames_dropped");
+    assert_eq!(stamps.len() as u64 + dropped, n, "{stamps:?} and {dropped} dropped");
+    assert_eq!(counter(&status, "frames_rejected"), 0);
+    println!("burst of {n} 640x480 frames: {} processed, {dropped} dropped", stamps.len());
+    assert!(edge.running());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_corrupt_snapshot_is_set_aside_and_the_edge_starts_empty() {
+    let dir = tempfile::tempdir().unwrap();
+    let snapshot = dir.path().join("map.snap");
+    std::fs::write(&snapshot, b"LACMAP01 torn write").unwrap();
+    let port = free_port();
+    let session = test_session(port).await;
+    let k = keys();
+    let id = robot();
+    let mut maps = collect(&session, k.costmap(&id)).await;
+    let mut statuses = collect(&session, k.status(&id)).await;
+    let extra = format!("[snapshot]\npath = {:?}", snapshot.display().to_string());
+    let mut edge = EdgeProcess::start(dir.path(), "edge", &config_toml(port, "", &extra), &[]);
+    wait_for_edge(&session, &mut edge).await;
+    send_frames(&session, 0..3, 100.0, Duration::from_millis(80)).await;
+    let map = wait_for(&mut maps, Duration::from_secs(3), decode_costmap, |_| true).await.unwrap();
+    assert_eq!(cell_at(&map, WALL_X + 0.01, 0.0), 100);
+    let status =
+        wait_for(&mut statuses, Duration::from_secs(3), decode_status, |_| true).await.unwrap();
+    assert_eq!(counter(&status, "snapshot_rejected"), 1, "{:?}", status.counters);
+    assert!(dir.path().join("map.snap.rejected").exists());
+    assert_eq!(
+        std::fs::read(dir.path().join("map.snap.rejected")).unwrap(),
+        b"LACMAP01 torn write"
+    );
+    assert!(edge.log().contains("map snapshot not restored"), "{}", edge.log());
+    // Shutting down writes a good snapshot in its place.
+    let exit = edge.signal_and_wait("TERM", Duration::from_secs(10));
+    assert!(exit.is_some_and(|s| s.success()), "{}", edge.log());
+    let restored = lac_edge::map::MapSnapshot::read(&snapshot).unwrap();
+    assert_eq!(restored.geometry.width, map.width as usize);
+}

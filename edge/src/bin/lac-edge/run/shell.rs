@@ -34,38 +34,41 @@ fn build_core(config: &RunConfig) -> anyhow::Result<EdgeCore> {
     let segmenter = segmenter::build(&config.segmenter)?;
     let mut core = EdgeCore::new(config.edge.clone(), segmenter)?;
     if let (Some(path), true) = (&config.snapshot.path, config.snapshot.restore) {
-        let restore = match snapshots::read_existing(path) {
-            Restore::Loaded(snapshot) => {
-                let hazard_cells = snapshot.hazard_accepted.iter().filter(|&&a| a).count();
-                match core.restore_snapshot(snapshot) {
-                    Ok(()) => {
-                        info!(path = %path.display(), hazard_cells, "map restored");
-                        None
-                    }
-                    Err(e) => Some(snapshots::set_aside(path, e.to_string())),
-                }
-            }
-            other => Some(other),
-        };
-        match restore {
-            None => {}
-            Some(Restore::Absent) => info!(path = %path.display(), "no map snapshot yet"),
-            Some(Restore::Rejected { reason, moved_to }) => {
-                core.count_rejected("snapshot_rejected");
-                error!(
-                    path = %path.display(),
-                    %reason,
-                    moved_to = ?moved_to,
-                    "map snapshot not restored; starting with an empty map"
-                );
-            }
-            Some(Restore::Loaded(_)) => {}
-        }
+        restore_map(&mut core, path);
     }
     if let Some(goal) = config.goal {
         core.set_goal(goal.into());
     }
     Ok(core)
+}
+
+/// Restores the map from `path`; an unusable file is moved aside and the edge starts
+/// with an empty map (counter `snapshot_rejected`).
+fn restore_map(core: &mut EdgeCore, path: &std::path::Path) {
+    let (reason, moved_to) = match snapshots::read_existing(path) {
+        Restore::Absent => {
+            info!(path = %path.display(), "no map snapshot yet");
+            return;
+        }
+        Restore::Loaded(snapshot) => {
+            let hazard_cells = snapshot.hazard_accepted.iter().filter(|&&a| a).count();
+            match core.restore_snapshot(snapshot) {
+                Ok(()) => {
+                    info!(path = %path.display(), hazard_cells, "map restored");
+                    return;
+                }
+                Err(e) => (e.to_string(), snapshots::set_aside(path)),
+            }
+        }
+        Restore::Rejected { reason, moved_to } => (reason, moved_to),
+    };
+    core.count_rejected("snapshot_rejected");
+    error!(
+        path = %path.display(),
+        %reason,
+        moved_to = ?moved_to,
+        "map snapshot not restored; starting with an empty map"
+    );
 }
 
 /// Runs the edge until SIGINT or SIGTERM.

@@ -103,23 +103,22 @@ pub fn read_existing(path: &Path) -> Restore {
             info!(path = %path.display(), cells = snapshot.geometry.len(), "map snapshot read");
             Restore::Loaded(snapshot)
         }
-        Err(e) => set_aside(path, e.to_string()),
+        Err(e) => Restore::Rejected { reason: e.to_string(), moved_to: set_aside(path) },
     }
 }
 
-/// Moves an unusable snapshot out of the way (`<name>.rejected`).
-pub fn set_aside(path: &Path, reason: String) -> Restore {
+/// Moves an unusable snapshot out of the way (`<name>.rejected`); where it went.
+pub fn set_aside(path: &Path) -> Option<PathBuf> {
     let mut target = path.as_os_str().to_owned();
     target.push(".rejected");
     let target = PathBuf::from(target);
-    let moved_to = match std::fs::rename(path, &target) {
+    match std::fs::rename(path, &target) {
         Ok(()) => Some(target),
         Err(e) => {
             warn!(path = %path.display(), error = %e, "cannot move the rejected snapshot aside");
             None
         }
-    };
-    Restore::Rejected { reason, moved_to }
+    }
 }
 
 #[cfg(test)]
