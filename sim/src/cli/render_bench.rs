@@ -1,7 +1,8 @@
-//! `lac-sim render-bench`: renders frames along a route and prints time statistics per
-//! resolution.
+//! `lac-sim render-bench`: renders frames along a route (halting where the straight line
+//! would collide) and prints time statistics per resolution.
 
 use anyhow::{Context, bail};
+use lac_sim::collision::first_contact;
 use lac_sim::{CameraConfig, Renderer, Robot, Scenario};
 use std::time::Instant;
 
@@ -54,8 +55,14 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         let mut world = scenario.world.clone();
         let speed = route.length() / (a.frames as f64 * 0.1);
         let mut times = Vec::with_capacity(a.frames);
+        let mut pose = route.start;
         for i in 0..a.frames {
-            let pose = route.straight_line_pose(world.time() + 0.1, speed);
+            // Drive the straight line, halting (and looking on) where it would collide.
+            let next = route.straight_line_pose(world.time() + 0.1, speed);
+            let (r, h) = (scenario.robot.radius, scenario.robot.height);
+            if first_contact(&world, next.position(), r, h).is_none() {
+                pose = next;
+            }
             world.step(0.1, pose);
             let robot = Robot::new(scenario.robot, pose);
             let t0 = Instant::now();

@@ -244,37 +244,52 @@ impl RowContext<'_> {
             return o.color;
         };
         let p = self.origin + d * hit.t;
-        if sign.sample(face, p.x, p.y, p.z).is_none() {
+        let Some(centre) = sign.sample(face, p.x, p.y, p.z) else {
             return o.color;
-        }
-        // The face plane: through the hit point with the hit normal.
-        let n = hit.normal;
+        };
+        // A pixel much smaller than a font pixel needs no anti-aliasing.
         let k = &self.renderer.intrinsics;
+        let len = d.norm();
+        let slant = (hit.normal.dot(d) / len).abs().max(0.05);
+        let footprint = hit.t * len / (k.fx * slant);
+        if 4.0 * footprint < sign.layout.module() {
+            return if centre { sign.text_color } else { sign.background };
+        }
+        // The face plane: through the hit point with the hit normal. Sub-samples on a
+        // 3x3 grid; when the four corner samples agree the pixel is inside one font cell
+        // and the rest are skipped.
+        let n = hit.normal;
+        let sample = |i: usize, j: usize| {
+            let du = (i as f64 + 0.5) / SIGN_SUPERSAMPLE as f64 - 0.5;
+            let dv = (j as f64 + 0.5) / SIGN_SUPERSAMPLE as f64 - 0.5;
+            let ds = self.ray((u + du - k.cx) / k.fx, (v + dv - k.cy) / k.fy);
+            let denom = n.dot(ds);
+            if denom >= 0.0 {
+                return None;
+            }
+            let q = self.origin + ds * (n.dot(p - self.origin) / denom);
+            sign.sample(face, q.x, q.y, q.z)
+        };
+        let color_of = |s: Option<bool>| match s {
+            Some(true) => sign.text_color,
+            Some(false) => sign.background,
+            None => o.color,
+        };
+        let last = SIGN_SUPERSAMPLE - 1;
+        let corners = [sample(0, 0), sample(last, 0), sample(0, last), sample(last, last)];
+        if corners.iter().all(|c| *c == corners[0]) {
+            return color_of(corners[0]);
+        }
         let mut sum = [0.0f32; 3];
-        let count = SIGN_SUPERSAMPLE * SIGN_SUPERSAMPLE;
         for i in 0..SIGN_SUPERSAMPLE {
             for j in 0..SIGN_SUPERSAMPLE {
-                let du = (i as f64 + 0.5) / SIGN_SUPERSAMPLE as f64 - 0.5;
-                let dv = (j as f64 + 0.5) / SIGN_SUPERSAMPLE as f64 - 0.5;
-                let ds = self.ray((u + du - k.cx) / k.fx, (v + dv - k.cy) / k.fy);
-                let denom = n.dot(ds);
-                let c = if denom < 0.0 {
-                    let ts = n.dot(p - self.origin) / denom;
-                    let q = self.origin + ds * ts;
-                    match sign.sample(face, q.x, q.y, q.z) {
-                        Some(true) => sign.text_color,
-                        Some(false) => sign.background,
-                        None => o.color,
-                    }
-                } else {
-                    o.color
-                };
+                let c = color_of(sample(i, j));
                 for (s, c) in sum.iter_mut().zip(c) {
                     *s += c;
                 }
             }
         }
-        sum.map(|s| s / count as f32)
+        sum.map(|s| s / (SIGN_SUPERSAMPLE * SIGN_SUPERSAMPLE) as f32)
     }
 }
 

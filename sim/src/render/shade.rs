@@ -25,12 +25,10 @@ pub fn to_f32(c: [u8; 3]) -> [f32; 3] {
 }
 
 pub fn scale(c: [f32; 3], k: f64) -> [u8; 3] {
+    // Float-to-int `as` saturates (and maps NaN to 0); adding 0.5 rounds the
+    // non-negative products to nearest.
     let k = k as f32;
-    [
-        (c[0] * k).round().clamp(0.0, 255.0) as u8,
-        (c[1] * k).round().clamp(0.0, 255.0) as u8,
-        (c[2] * k).round().clamp(0.0, 255.0) as u8,
-    ]
+    [(c[0] * k + 0.5) as u8, (c[1] * k + 0.5) as u8, (c[2] * k + 0.5) as u8]
 }
 
 pub fn mix(a: [f32; 3], b: [f32; 3], w_b: f32) -> [f32; 3] {
