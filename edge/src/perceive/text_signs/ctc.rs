@@ -16,11 +16,12 @@ pub fn greedy_decode(probs: &[f32], classes: usize, charset: &[String]) -> (Stri
             .iter()
             .enumerate()
             .fold((0usize, f32::NEG_INFINITY), |acc, (i, &p)| if p > acc.1 { (i, p) } else { acc });
-        if best != previous && best != 0 {
-            if let Some(c) = charset.get(best) {
-                text.push_str(c);
-                confidences.push(p);
-            }
+        if best != previous
+            && best != 0
+            && let Some(c) = charset.get(best)
+        {
+            text.push_str(c);
+            confidences.push(p);
         }
         previous = best;
     }

@@ -267,7 +267,8 @@ mod tests {
         let boxes = boxes_from_map(&prob, w, h, 128, 64, &DetectorConfig::default());
         assert_eq!(boxes.len(), 1);
         let b = &boxes[0];
-        assert!((b.score - 0.9).abs() < 1e-4, "{}", b.score);
+        // Scored over the dilated region's rectangle (43 x 11 pixels, 42 x 10 of them 0.9).
+        assert!((b.score - 0.9 * 420.0 / 473.0).abs() < 1e-4, "{}", b.score);
         // Region 8..=50 x 10..=20 after dilation: 42 x 10 through pixel centres,
         // grown by 420 * 1.6 / 104 = 6.46 per side, then doubled to the frame.
         let (x0, y0, x1, y1) = (b.corners[0][0], b.corners[0][1], b.corners[2][0], b.corners[2][1]);

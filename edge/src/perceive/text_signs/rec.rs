@@ -203,8 +203,8 @@ mod tests {
         let img = RgbImage::new(10, 6, data).unwrap();
         let c = crop(&img, &[[2.0, 1.0], [8.0, 1.0], [8.0, 4.0], [2.0, 4.0]]).unwrap();
         assert_eq!((c.width, c.height), (6, 3));
-        assert_eq!(c.data[0], (1 * 10 + 2) as f32);
-        assert_eq!(c.data[(2 * 6 + 5) * 3], (3 * 10 + 7) as f32);
+        assert_eq!(c.data[0], 12.0); // pixel (2, 1)
+        assert_eq!(c.data[(2 * 6 + 5) * 3], 37.0); // pixel (7, 3)
     }
 
     #[test]

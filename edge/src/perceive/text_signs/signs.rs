@@ -117,7 +117,7 @@ fn bbox(line: &TextLine) -> [f64; 4] {
 }
 
 /// Groups lines into signs: two lines belong together when the vertical gap between
-/// them is under one line height, they overlap horizontally, and their heights differ
+/// them is under one and a half line heights, they overlap horizontally, and their heights differ
 /// by less than a factor of two.
 pub fn group_lines(lines: &[TextLine]) -> Vec<Vec<usize>> {
     let boxes: Vec<[f64; 4]> = lines.iter().map(bbox).collect();
@@ -136,7 +136,7 @@ pub fn group_lines(lines: &[TextLine]) -> Vec<Vec<usize>> {
             let (ha, hb) = (a[3] - a[1], b[3] - b[1]);
             let gap = (a[1].max(b[1]) - a[3].min(b[3])).max(0.0);
             let overlap = a[2].min(b[2]) - a[0].max(b[0]);
-            if gap < ha.min(hb) && overlap > 0.0 && ha.max(hb) < 2.0 * ha.min(hb) {
+            if gap < 1.5 * ha.min(hb) && overlap > 0.0 && ha.max(hb) < 2.0 * ha.min(hb) {
                 let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
                 parent[ri] = rj;
             }
@@ -187,6 +187,9 @@ pub fn signs_from_lines(lines: &[TextLine], margin_lines: f64) -> Vec<SignText> 
         .collect()
 }
 
+/// Milliseconds per stage, in order.
+pub type StageTimes = Vec<(String, f64)>;
+
 /// PP-OCR detection + recognition, sessions created once.
 pub struct SignReader {
     detector: TextDetector,
@@ -224,10 +227,7 @@ impl SignReader {
     }
 
     /// Every sign read in `image`, hazardous or not, with the time per stage.
-    pub fn read(
-        &mut self,
-        image: &RgbImage,
-    ) -> Result<(Vec<SignText>, Vec<(String, f64)>), PerceiveError> {
+    pub fn read(&mut self, image: &RgbImage) -> Result<(Vec<SignText>, StageTimes), PerceiveError> {
         let t = Instant::now();
         let boxes = self.detector.detect(image).map_err(backend_error)?;
         let det_ms = t.elapsed().as_secs_f64() * 1e3;
