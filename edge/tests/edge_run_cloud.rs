@@ -4,53 +4,10 @@
 
 mod edge_run_support;
 
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use edge_run_support::*;
-use lac_shared::{ActiveHazards, CloudLink, CostMapMsg, KeyframeRequest, Limits};
-
-/// A queryable on `lac/cloud/reason/go1` answering every keyframe with [`wall_report`],
-/// recording what it received, plus the cloud's liveliness token.
-struct TestCloud {
-    received: Arc<Mutex<Vec<KeyframeRequest>>>,
-    queryable: zenoh::query::Queryable<()>,
-    token: zenoh::liveliness::LivelinessToken,
-}
-
-impl TestCloud {
-    async fn start(session: &zenoh::Session) -> Self {
-        let received = Arc::new(Mutex::new(Vec::new()));
-        let log = received.clone();
-        let runtime = tokio::runtime::Handle::current();
-        let queryable = session
-            .declare_queryable(keys().reason(&robot()))
-            .callback(move |query| {
-                let log = log.clone();
-                runtime.spawn(async move {
-                    let bytes = query.payload().map(|p| p.to_bytes().into_owned());
-                    let keyframe = KeyframeRequest::decode(&bytes.unwrap(), &Limits::default())
-                        .expect("the edge sent an invalid keyframe");
-                    let report = wall_report(&keyframe);
-                    log.lock().unwrap().push(keyframe);
-                    query.reply(query.key_expr().clone(), report.to_json()).await.unwrap();
-                });
-            })
-            .await
-            .unwrap();
-        let token = session
-            .liveliness()
-            .declare_token(keys().health_cloud(&lac_shared::RobotId::new("test-cloud").unwrap()))
-            .await
-            .unwrap();
-        Self { received, queryable, token }
-    }
-
-    async fn stop(self) {
-        self.token.undeclare().await.unwrap();
-        self.queryable.undeclare().await.unwrap();
-    }
-}
+use lac_shared::{ActiveHazards, CloudLink, CostMapMsg, Limits};
 
 const SIGMA_3: f64 = 0.25;
 

@@ -16,7 +16,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i]
 }
 
-async fn measure(width: u32, height: u32, samples: usize, frames: u64) {
+async fn measure(width: u32, height: u32, samples: usize, frames: u64, with_cloud: bool) {
     let dir = tempfile::tempdir().unwrap();
     let port = free_port();
     let session = test_session(port).await;
@@ -24,6 +24,7 @@ async fn measure(width: u32, height: u32, samples: usize, frames: u64) {
     let id = robot();
     let mut cmds = collect(&session, k.cmd_vel(&id)).await;
     let mut statuses = collect(&session, k.status(&id)).await;
+    let cloud = if with_cloud { Some(TestCloud::start(&session).await) } else { None };
     let listen = free_port();
     let config = format!(
         r#"goal = {{ x = 1.5, y = 0.3 }}
@@ -32,14 +33,15 @@ robot_id = "{ROBOT}"
 [edge.controller]
 samples = {samples}
 [edge.keyframe]
-min_interval_s = 1000.0
+min_interval_s = {interval}
 [zenoh]
 listen = ["tcp/127.0.0.1:{listen}"]
 connect = ["tcp/127.0.0.1:{port}"]
 [publish]
 status_interval_s = 0.2
 summary_interval_s = 0
-"#
+"#,
+        interval = if with_cloud { 1.0 } else { 1000.0 }
     );
     let mut edge = EdgeProcess::start(dir.path(), "edge", &config, &[]);
     wait_for_edge(&session, &mut edge).await;
@@ -66,12 +68,16 @@ summary_interval_s = 0
         tokio::time::sleep(Duration::from_millis(30)).await;
     }
     latencies.sort_by(f64::total_cmp);
+    if let Some(cloud) = cloud {
+        cloud.stop().await;
+    }
     drain(&mut statuses);
     let status =
         wait_for(&mut statuses, Duration::from_secs(2), decode_status, |_| true).await.unwrap();
     println!(
-        "{width}x{height}, MPPI {samples} samples: frame put -> cmd_vel received over loopback zenoh: \
+        "{width}x{height}, MPPI {samples} samples, hazards {}: frame put -> cmd_vel received over loopback zenoh: \
          median {:.2} ms, p90 {:.2} ms, max {:.2} ms ({} frames); edge stages (last frame) {:?}",
+        if status.report_keyframe_seq.is_some() { "segmented" } else { "none" },
         percentile(&latencies, 0.5),
         percentile(&latencies, 0.9),
         latencies.last().unwrap(),
@@ -83,6 +89,7 @@ summary_interval_s = 0
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "measurement; run with --ignored --nocapture"]
 async fn frame_to_cmd_latency() {
-    measure(64, 48, 2000, 40).await;
-    measure(640, 480, 2000, 40).await;
+    measure(64, 48, 2000, 40, false).await;
+    measure(640, 480, 2000, 40, false).await;
+    measure(640, 480, 2000, 40, true).await;
 }

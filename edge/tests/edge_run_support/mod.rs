@@ -7,6 +7,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use lac_shared::{
@@ -350,5 +351,47 @@ pub async fn send_frames(
     for seq in seqs {
         session.put(&key, frame_bytes(seq, base + 0.1 * seq as f64)).await.unwrap();
         tokio::time::sleep(period).await;
+    }
+}
+
+/// A queryable on `lac/cloud/reason/go1` answering every keyframe with [`wall_report`],
+/// recording what it received, plus the cloud's liveliness token.
+pub struct TestCloud {
+    pub received: Arc<Mutex<Vec<KeyframeRequest>>>,
+    queryable: zenoh::query::Queryable<()>,
+    token: zenoh::liveliness::LivelinessToken,
+}
+
+impl TestCloud {
+    pub async fn start(session: &zenoh::Session) -> Self {
+        let received = Arc::new(Mutex::new(Vec::new()));
+        let log = received.clone();
+        let runtime = tokio::runtime::Handle::current();
+        let queryable = session
+            .declare_queryable(keys().reason(&robot()))
+            .callback(move |query| {
+                let log = log.clone();
+                runtime.spawn(async move {
+                    let bytes = query.payload().map(|p| p.to_bytes().into_owned());
+                    let keyframe = KeyframeRequest::decode(&bytes.unwrap(), &Limits::default())
+                        .expect("the edge sent an invalid keyframe");
+                    let report = wall_report(&keyframe);
+                    log.lock().unwrap().push(keyframe);
+                    query.reply(query.key_expr().clone(), report.to_json()).await.unwrap();
+                });
+            })
+            .await
+            .unwrap();
+        let token = session
+            .liveliness()
+            .declare_token(keys().health_cloud(&lac_shared::RobotId::new("test-cloud").unwrap()))
+            .await
+            .unwrap();
+        Self { received, queryable, token }
+    }
+
+    pub async fn stop(self) {
+        self.token.undeclare().await.unwrap();
+        self.queryable.undeclare().await.unwrap();
     }
 }
