@@ -49,6 +49,9 @@ struct Args {
     /// Worker threads of the cloud's runtime.
     #[arg(long, default_value_t = 2)]
     cloud_threads: usize,
+    /// Report-log fsync policy of the cloud: `batch` (group commit, the default) or `never`.
+    #[arg(long, default_value = "batch")]
+    fsync: String,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -251,6 +254,11 @@ fn main() -> anyhow::Result<()> {
     };
     config.http.enabled = false;
     config.store.dir = store_dir.path().join("reports");
+    config.store.fsync = match args.fsync.as_str() {
+        "batch" => lac_cloud::store::FsyncPolicy::Batch,
+        "never" => lac_cloud::store::FsyncPolicy::Never,
+        other => bail!("--fsync must be batch or never, not {other}"),
+    };
     config.reasoning.backend = BackendKind::Openai;
     config.reasoning.openai.reasoner.model = "fixture-reasoner".into();
     config.reasoning.openai.evaluator.model = "fixture-evaluator".into();
@@ -323,6 +331,7 @@ fn main() -> anyhow::Result<()> {
     let summary = json!({
         "robots": args.robots,
         "vlm_latency_ms": args.vlm_latency_ms,
+        "fsync": args.fsync,
         "keyframe_interval_ms": args.keyframe_interval_ms,
         "duration_s": args.duration_s,
         "elapsed_s": elapsed.as_secs_f64(),
