@@ -28,6 +28,26 @@ pub struct Outputs {
     pub status: Publisher<'static>,
 }
 
+/// Which publisher a message goes to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Topic {
+    CmdVel,
+    Costmap,
+    Hazards,
+    Status,
+}
+
+impl Topic {
+    fn name(self) -> &'static str {
+        match self {
+            Topic::CmdVel => "cmd_vel",
+            Topic::Costmap => "costmap",
+            Topic::Hazards => "hazards",
+            Topic::Status => "status",
+        }
+    }
+}
+
 /// Wall-clock periods of the loop's timers.
 #[derive(Debug, Clone, Copy)]
 pub struct Periods {
@@ -243,26 +263,27 @@ impl CoreLoop {
     fn publish_frame_outputs(&mut self, output: &FrameOutput) {
         // The command first: it is what the robot waits for.
         match output.cmd.encode() {
-            Ok(bytes) => self.put("cmd_vel", bytes),
+            Ok(bytes) => self.put(Topic::CmdVel, bytes),
             Err(e) => warn!(error = %e, "cannot encode the velocity command"),
         }
         if let Some(costmap) = &output.costmap {
             match costmap.encode() {
-                Ok(bytes) => self.put("costmap", bytes),
+                Ok(bytes) => self.put(Topic::Costmap, bytes),
                 Err(e) => warn!(error = %e, "cannot encode the cost map"),
             }
         }
     }
 
-    fn put(&mut self, topic: &'static str, bytes: Vec<u8>) {
+    fn put(&mut self, topic: Topic, bytes: Vec<u8>) {
         let publisher = match topic {
-            "cmd_vel" => &self.outputs.cmd_vel,
-            "costmap" => &self.outputs.costmap,
-            "hazards" => &self.outputs.hazards,
-            _ => &self.outputs.status,
+            Topic::CmdVel => &self.outputs.cmd_vel,
+            Topic::Costmap => &self.outputs.costmap,
+            Topic::Hazards => &self.outputs.hazards,
+            Topic::Status => &self.outputs.status,
         };
         if let Err(e) = publisher.put(bytes).wait() {
             self.core.count_rejected("publish_failures");
+            let topic = topic.name();
             if let Some(suppressed) = self.warn_limit.allow(topic, Instant::now()) {
                 warn!(topic, suppressed, error = %e, "publish failed");
             }
@@ -371,11 +392,11 @@ impl CoreLoop {
         let mut status = self.core.status(now);
         status.stage_ms.extend(self.shell_ms.iter().map(|(k, v)| (k.clone(), *v)));
         match status.to_json() {
-            Ok(bytes) => self.put("status", bytes),
+            Ok(bytes) => self.put(Topic::Status, bytes),
             Err(e) => warn!(error = %e, "cannot encode the status"),
         }
         match self.core.active_hazards(now).to_json() {
-            Ok(bytes) => self.put("hazards", bytes),
+            Ok(bytes) => self.put(Topic::Hazards, bytes),
             Err(e) => warn!(error = %e, "cannot encode the hazards"),
         }
     }
