@@ -73,11 +73,11 @@ fn render(cam: &Isometry3<f64>, boxes: &[Box3], max_range: f64) -> (Vec<f32>, Ve
                 best = -o.z / d.z;
             }
             for (i, b) in boxes.iter().enumerate() {
-                if let Some(t) = hit_box(o, d, b) {
-                    if t < best {
-                        best = t;
-                        id = i as u8 + 1;
-                    }
+                if let Some(t) = hit_box(o, d, b)
+                    && t < best
+                {
+                    best = t;
+                    id = i as u8 + 1;
                 }
             }
             if best <= max_range {
@@ -247,7 +247,7 @@ fn temporal_filter_accepts_three_of_the_last_six_frames() {
     assert!(seen(&mut e, true) > 0, "third sighting within six frames");
     let levels = e.hazard().level();
     assert!(levels.iter().all(|&l| l == 0 || l == 3));
-    assert!(e.hazard_cost().iter().any(|&c| c == 1.0));
+    assert!(e.hazard_cost().contains(&1.0));
 }
 
 #[test]
@@ -284,7 +284,7 @@ fn unscored_hazards_get_cost_when_their_score_arrives() {
     assert!(e.hazard().count() > 0);
     assert!(e.hazard_cost().iter().all(|&c| c == 0.0), "unscored cells carry no cost");
     e.rescore_label("Closed  Door", Anxiety::Level(2));
-    assert!(e.hazard().level().iter().any(|&l| l == 2));
+    assert!(e.hazard().level().contains(&2));
     let peak = e.hazard_cost().iter().copied().fold(0.0, f32::max);
     assert!((peak - 2.0 / 3.0).abs() < 1e-6);
 }
@@ -379,8 +379,7 @@ fn u16_millimetre_depth_matches_f32_metres() {
 
 #[test]
 fn following_the_robot_keeps_hazards_at_their_world_position() {
-    let mut config = MapConfig::default();
-    config.recenter_distance_m = 0.5;
+    let config = MapConfig { recenter_distance_m: 0.5, ..MapConfig::default() };
     let geometry = GridGeometry::new(100, 100, 0.05, 0.0, 0.0);
     let mut e = CostMapEngine::with_geometry(config, geometry, None).unwrap();
     e.set_hazard_cells(&[(geometry.index(60, 55), 2, 0)]).unwrap();

@@ -215,11 +215,9 @@ impl EdgeCore {
         if self.in_flight.as_ref().is_some_and(|f| f.seq == report.keyframe_seq) {
             self.in_flight = None;
         }
-        if let Some(active) = &self.report {
-            if report.keyframe_seq < active.report.keyframe_seq {
-                self.count("reports_out_of_order");
-                return Ok(());
-            }
+        if self.report.as_ref().is_some_and(|a| report.keyframe_seq < a.report.keyframe_seq) {
+            self.count("reports_out_of_order");
+            return Ok(());
         }
         self.cloud_link = CloudLink::Up;
         self.count("reports_applied");
@@ -308,7 +306,7 @@ impl EdgeCore {
         let cmd = self.control(pose, now, &plan)?;
         let t_control = t3.elapsed();
 
-        let costmap = if self.frames % u64::from(self.config.costmap_every_n_frames) == 0 {
+        let costmap = if self.frames.is_multiple_of(u64::from(self.config.costmap_every_n_frames)) {
             self.costmap_rate.tick(now);
             self.map.as_ref().map(|m| costmap_message(m, &self.config.robot_id, now, pose))
         } else {
@@ -364,7 +362,7 @@ impl EdgeCore {
         };
         let due = self.last_replan_at.is_none_or(|t| now - t >= self.config.replan_interval_s);
         if recentered || self.planner.is_none() {
-            match DStarLite::new(geometry, costs, start, goal_cell, self.config.planner.clone()) {
+            match DStarLite::new(geometry, costs, start, goal_cell, self.config.planner) {
                 Ok(p) => self.planner = Some(p),
                 Err(e) => {
                     warn!(error = %e, "planner could not start");

@@ -265,10 +265,14 @@ impl MapConfig {
         if !(p.min_depth_m.is_finite() && p.min_depth_m >= 0.0) {
             return Err(bad("map.projection.min_depth_m", "must be >= 0".into()));
         }
-        if !(p.obstacle_min_height_m < p.obstacle_max_height_m) {
+        if p.obstacle_min_height_m.partial_cmp(&p.obstacle_max_height_m)
+            != Some(std::cmp::Ordering::Less)
+        {
             return Err(bad("map.projection.obstacle_min_height_m", "must be < max".into()));
         }
-        if !(p.hazard_min_height_m < p.hazard_max_height_m) {
+        if p.hazard_min_height_m.partial_cmp(&p.hazard_max_height_m)
+            != Some(std::cmp::Ordering::Less)
+        {
             return Err(bad("map.projection.hazard_min_height_m", "must be < max".into()));
         }
         if p.pixel_stride == 0 || p.pixel_stride > 64 {

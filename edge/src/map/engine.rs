@@ -374,7 +374,7 @@ impl CostMapEngine {
     /// Moves the window so it stays centred near the robot; returns the shift in cells
     /// when it moved. Cells that stay in the window keep everything they knew.
     pub fn follow(&mut self, robot_x: f64, robot_y: f64) -> Option<(i64, i64)> {
-        if !self.config.rolling || !(robot_x.is_finite() && robot_y.is_finite()) {
+        if !(self.config.rolling && robot_x.is_finite() && robot_y.is_finite()) {
             return None;
         }
         let g = self.geometry;

@@ -144,13 +144,13 @@ impl HazardMasks {
             ));
         }
         for (k, h) in self.hazards.iter().enumerate() {
-            if let Anxiety::Level(l) = h.anxiety {
-                if !(1..=3).contains(&l) {
-                    return Err(MapError::input(
-                        format!("masks.hazards[{k}].anxiety"),
-                        format!("{l} is outside 1..3"),
-                    ));
-                }
+            if let Anxiety::Level(l) = h.anxiety
+                && !(1..=3).contains(&l)
+            {
+                return Err(MapError::input(
+                    format!("masks.hazards[{k}].anxiety"),
+                    format!("{l} is outside 1..3"),
+                ));
             }
         }
         let n = self.hazards.len();
@@ -294,7 +294,8 @@ impl Projector {
                 }
                 if let Some((abs, rel)) = edge {
                     let limit = abs + rel * z;
-                    let far = |n: f32| !((n - z).abs() <= limit);
+                    // Loaded depths are finite (no return = 0), so the difference is never NaN.
+                    let far = |n: f32| (n - z).abs() > limit;
                     let l = u > 0 && far(row[u - 1]);
                     let rr = u + 1 < w && far(row[u + 1]);
                     let uu = up.is_some_and(|r| far(r[u]));

@@ -25,7 +25,7 @@ impl LabelImageSegmenter {
 /// Pairs of instance ids that share a horizontal or vertical pixel border.
 fn touching_pairs(ids: &[u16], width: usize, out: &mut HashSet<(u16, u16)>) {
     out.clear();
-    let height = if width == 0 { 0 } else { ids.len() / width };
+    let height = ids.len().checked_div(width).unwrap_or(0);
     let mut add = |a: u16, b: u16| {
         if a != b && a != 0 && b != 0 {
             out.insert((a.min(b), a.max(b)));

@@ -44,8 +44,8 @@ fn put(img: &mut RgbImage, x: i64, y: i64, c: [u8; 3]) {
 fn blend(img: &mut RgbImage, x: i64, y: i64, c: [u8; 3], a: f64) {
     if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
         let p = img.get_pixel_mut(x as u32, y as u32);
-        for i in 0..3 {
-            p.0[i] = (f64::from(p.0[i]) * (1.0 - a) + f64::from(c[i]) * a).round() as u8;
+        for (channel, &target) in p.0.iter_mut().zip(&c) {
+            *channel = (f64::from(*channel) * (1.0 - a) + f64::from(target) * a).round() as u8;
         }
     }
 }
@@ -109,8 +109,10 @@ pub fn birds_eye(scenario: &Scenario, map: Option<&MapLayers>, runs: &[&RunResul
     for y in 0..h - 40 {
         for x in 0..w {
             let p = view.world(x, y);
-            if let Some(m) = map {
-                if let Some((cx, cy)) = m.geometry.world_to_cell(p.x, p.y) {
+            if let Some(m) = map
+                && let Some((cx, cy)) = m.geometry.world_to_cell(p.x, p.y)
+            {
+                {
                     let i = m.geometry.index(cx, cy);
                     let c = m.fused[i].max(0.0);
                     if c > 0.0 {

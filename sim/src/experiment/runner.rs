@@ -177,7 +177,7 @@ pub fn run_once(
         .ok_or_else(|| anyhow::anyhow!("scenario {} has no route {}", scenario.name, spec.route))?;
     let mut world = scenario.world.clone();
     let mut robot = Robot::new(scenario.robot, route.start);
-    let mut camera = config.camera.clone();
+    let mut camera = config.camera;
     camera.seed = spec.seed;
     let renderer = Renderer::new(camera)?;
     let mut edge = config.edge.clone();
@@ -270,12 +270,12 @@ pub fn run_once(
             trajectory.push((pos.x, pos.y));
         }
         for &h in &hazards {
-            if let Some(o) = world.object(h) {
-                if o.visible {
-                    let c = clearance_to(o, pos, scenario.robot.radius);
-                    let e = min_clearance.entry(o.name.clone()).or_insert(f64::INFINITY);
-                    *e = e.min(c);
-                }
+            if let Some(o) = world.object(h)
+                && o.visible
+            {
+                let c = clearance_to(o, pos, scenario.robot.radius);
+                let e = min_clearance.entry(o.name.clone()).or_insert(f64::INFINITY);
+                *e = e.min(c);
             }
         }
         if let Some(contact) =

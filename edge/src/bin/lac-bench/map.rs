@@ -245,8 +245,7 @@ fn run_frame_case(json_out: bool, frames: usize) -> anyhow::Result<()> {
     let k = (525.0, 525.0, 319.5, 239.5);
     let n = 800;
     let geometry = GridGeometry::new(n, n, 0.05, -20.0, -20.0);
-    let mut config = MapConfig::default();
-    config.rolling = false;
+    let mut config = MapConfig { rolling: false, ..MapConfig::default() };
     // Same rules as the reference: no depth-edge filter, mm depth up to 3 m.
     config.projection.depth_edge_filter = None;
     let mut ours = CostMapEngine::with_geometry(config.clone(), geometry, None)?;
