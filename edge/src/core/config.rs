@@ -71,11 +71,13 @@ pub struct CloudConfig {
     pub query_timeout_s: f64,
     /// The hazard report in use is stale once older than this.
     pub stale_after_s: f64,
+    /// After a failed or timed-out query, wait this long before the next keyframe.
+    pub retry_after_s: f64,
 }
 
 impl Default for CloudConfig {
     fn default() -> Self {
-        Self { query_timeout_s: 15.0, stale_after_s: 20.0 }
+        Self { query_timeout_s: 15.0, stale_after_s: 20.0, retry_after_s: 2.0 }
     }
 }
 
@@ -113,6 +115,7 @@ impl EdgeConfig {
             return Err(bad("cloud.query_timeout_s", "must be > 0".into()));
         }
         nonneg("cloud.stale_after_s", self.cloud.stale_after_s)?;
+        nonneg("cloud.retry_after_s", self.cloud.retry_after_s)?;
         if self.costmap_every_n_frames == 0 {
             return Err(bad("costmap_every_n_frames", "must be >= 1".into()));
         }

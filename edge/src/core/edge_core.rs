@@ -85,6 +85,7 @@ pub struct EdgeCore {
     previous_labels: Vec<String>,
     in_flight: Option<InFlight>,
     last_keyframe_at: Option<f64>,
+    last_failure_at: Option<f64>,
     cloud_link: CloudLink,
     last_replan_at: Option<f64>,
     last_cmd: VelocityCommand,
@@ -112,6 +113,7 @@ impl EdgeCore {
             previous_labels: Vec::new(),
             in_flight: None,
             last_keyframe_at: None,
+            last_failure_at: None,
             cloud_link: CloudLink::Unknown,
             last_replan_at: None,
             last_cmd: VelocityCommand::stop(0.0),
@@ -196,6 +198,7 @@ impl EdgeCore {
     pub fn on_keyframe_failed(&mut self, seq: u64, now: f64, reason: &str) {
         if self.in_flight.as_ref().is_some_and(|f| f.seq == seq) {
             self.in_flight = None;
+            self.last_failure_at = Some(now);
             self.count("reason_failures");
             self.cloud_link = CloudLink::Down;
             warn!(seq, now, reason, "keyframe query failed; keeping the last hazards");
@@ -267,10 +270,18 @@ impl EdgeCore {
         pose: Pose2,
     ) -> Result<FrameOutput, CoreError> {
         let t0 = Instant::now();
+        // A segmentation failure loses this frame's hazard masks, not its obstacles.
         let segmentation = if self.queries.is_empty() {
             None
         } else {
-            Some(self.segmenter.segment(frame, &self.queries)?)
+            match self.segmenter.segment(frame, &self.queries) {
+                Ok(s) => Some(s),
+                Err(e) => {
+                    self.count("segment_failures");
+                    warn!(error = %e, seq = frame.header.seq, "segmentation failed; mapping without hazard masks");
+                    None
+                }
+            }
         };
         let t_segment = t0.elapsed();
         if self.map.is_none() {
@@ -456,6 +467,9 @@ impl EdgeCore {
             self.on_keyframe_failed(seq, now, "timeout");
         }
         if self.last_keyframe_at.is_some_and(|t| now - t < self.config.keyframe.min_interval_s) {
+            return None;
+        }
+        if self.last_failure_at.is_some_and(|t| now - t < self.config.cloud.retry_after_s) {
             return None;
         }
         let jpeg = match keyframe_jpeg(&frame.color, self.config.keyframe.jpeg_quality) {
