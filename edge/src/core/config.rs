@@ -32,7 +32,8 @@ impl Default for EdgeConfig {
         Self {
             robot_id: "go1".into(),
             map: MapConfig::default(),
-            planner: PlannerConfig::default(),
+            // Bound one frame's search; an unfinished search resumes on the next frame.
+            planner: PlannerConfig { max_expansions: Some(40_000), ..PlannerConfig::default() },
             controller: MppiConfig::default(),
             keyframe: KeyframeConfig::default(),
             cloud: CloudConfig::default(),

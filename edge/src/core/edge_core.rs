@@ -88,6 +88,7 @@ pub struct EdgeCore {
     last_failure_at: Option<f64>,
     cloud_link: CloudLink,
     last_replan_at: Option<f64>,
+    last_plan: Option<(f64, Vec<(f64, f64)>)>,
     last_cmd: VelocityCommand,
     frames: u64,
     frame_rate: RateMeter,
@@ -116,6 +117,7 @@ impl EdgeCore {
             last_failure_at: None,
             cloud_link: CloudLink::Unknown,
             last_replan_at: None,
+            last_plan: None,
             last_cmd: VelocityCommand::stop(0.0),
             frames: 0,
             frame_rate: RateMeter::new(2.0),
@@ -174,12 +176,14 @@ impl EdgeCore {
     pub fn set_goal(&mut self, goal: Goal) {
         self.goal = Some(goal);
         self.planner = None;
+        self.last_plan = None;
         self.mppi.reset();
     }
 
     pub fn clear_goal(&mut self) {
         self.goal = None;
         self.planner = None;
+        self.last_plan = None;
     }
 
     /// The cloud's liveliness token appeared or disappeared.
@@ -396,7 +400,8 @@ impl EdgeCore {
             }
         }
         let Some(planner) = self.planner.as_mut() else { return PlanState::NoPath };
-        if due || planner.outcome().is_none() {
+        let unfinished = matches!(planner.outcome(), None | Some(PlanOutcome::Incomplete { .. }));
+        if due || unfinished {
             planner.compute();
             self.last_replan_at = Some(now);
             *self.counters.entry("replans".into()).or_default() += 1;
@@ -406,6 +411,14 @@ impl EdgeCore {
                 if let Some(last) = path.last_mut() {
                     *last = (goal.x, goal.y);
                 }
+                self.last_plan = Some((cost, path.clone()));
+                PlanState::Following { cost, path }
+            }
+            // The search ran out of this frame's expansion budget and resumes next
+            // frame; meanwhile the previous path (world coordinates) stays valid.
+            (Some(PlanOutcome::Incomplete { .. }), _) if self.last_plan.is_some() => {
+                *self.counters.entry("plan_incomplete".into()).or_default() += 1;
+                let (cost, path) = self.last_plan.clone().unwrap_or_default();
                 PlanState::Following { cost, path }
             }
             _ => {

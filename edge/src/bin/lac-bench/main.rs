@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod frame;
 mod map;
 mod mppi;
 mod perceive;
@@ -18,6 +19,13 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Bench {
+    /// The whole edge core per 640x480 frame: segmentation, map, plan and control.
+    Frame {
+        #[arg(long)]
+        json: bool,
+        #[arg(long, default_value_t = 100)]
+        frames: usize,
+    },
     /// Map engine against the reference algorithm (grid cases and a 640x480 frame case).
     Map {
         #[arg(long)]
@@ -51,6 +59,7 @@ enum Bench {
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
+        Bench::Frame { json, frames } => frame::run(json, frames),
         Bench::Map { json, quick, case } => map::run(json, quick, case.as_deref()),
         Bench::Mppi { json } => mppi::run(json),
         Bench::Plan { json } => plan::run(json),

@@ -182,7 +182,7 @@ fn print_row(row: &serde_json::Value, json_out: bool) {
 }
 
 /// Camera-to-world of a camera at `(x, y, h)` looking along `yaw`, pitched down.
-fn camera_pose(x: f64, y: f64, h: f64, yaw: f64, pitch: f64) -> Isometry3<f64> {
+pub(crate) fn camera_pose(x: f64, y: f64, h: f64, yaw: f64, pitch: f64) -> Isometry3<f64> {
     let f = Vector3::new(yaw.cos() * pitch.cos(), yaw.sin() * pitch.cos(), -pitch.sin());
     let right = Vector3::new(yaw.sin(), -yaw.cos(), 0.0);
     let up = Vector3::new(yaw.cos() * pitch.sin(), yaw.sin() * pitch.sin(), pitch.cos());
@@ -192,7 +192,7 @@ fn camera_pose(x: f64, y: f64, h: f64, yaw: f64, pitch: f64) -> Isometry3<f64> {
 
 /// Room scene for the frame case: floor, a far wall and three upright boxes that are
 /// hazards (levels 1, 2, 3). Returns depth in mm and the per-pixel hazard index.
-fn render_room(
+pub(crate) fn render_room(
     cam: &Isometry3<f64>,
     w: usize,
     h: usize,

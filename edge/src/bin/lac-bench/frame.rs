@@ -1,0 +1,138 @@
+//! `lac-bench frame`: the whole edge core per 640x480 frame (label-image segmentation,
+//! map update, plan step, control step) on an 800x800 map while the robot walks towards
+//! three hazards; prints median and p99 milliseconds.
+
+use std::time::Instant;
+
+use lac_edge::core::{EdgeConfig, EdgeCore};
+use lac_edge::perceive::LabelImageSegmenter;
+use lac_shared::{
+    CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Goal, Hazard, HazardReport,
+    InstanceLabel, LabelImage, Pose3, RgbdFrame,
+};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use serde_json::json;
+
+use crate::map::{camera_pose, render_room};
+
+fn pose3(iso: &Isometry3<f64>) -> Pose3 {
+    let t = iso.translation.vector;
+    let q = iso.rotation;
+    Pose3 { translation: [t.x, t.y, t.z], rotation: [q.w, q.i, q.j, q.k] }
+}
+
+pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
+    let (w, h) = (640u32, 480u32);
+    let k = (525.0, 525.0, 319.5, 239.5);
+    let mut config = EdgeConfig::default();
+    config.map.width = 800;
+    config.map.height = 800;
+    config.keyframe.enabled = false;
+    let mut core = EdgeCore::new(config, Box::new(LabelImageSegmenter::new()))?;
+    core.set_goal(Goal { x: 6.0, y: 0.0, yaw: None });
+    let hazard = |label: &str, anxiety: u8| Hazard {
+        label: label.into(),
+        anxiety,
+        reasoning: String::new(),
+    };
+    core.on_report(
+        HazardReport {
+            robot_id: "go1".into(),
+            keyframe_seq: 0,
+            hazards: vec![hazard("low box", 1), hazard("mid box", 2), hazard("tall box", 3)],
+            source: "bench".into(),
+            ..Default::default()
+        },
+        0.0,
+    )?;
+    let camera = camera_pose(0.2, 0.0, 0.45, 0.0, 0.25);
+    let names = ["low box", "mid box", "tall box"];
+    let mut times = Vec::with_capacity(frames);
+    let mut recenters_or_spikes = 0usize;
+    let mut stages: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    // The first frames place the map and make the initial D* Lite plan: warm-up, not timed.
+    let warmup = 5;
+    for f in 0..frames + warmup {
+        let (x, y, yaw) = (-0.5 + 0.03 * f as f64, 0.01 * f as f64, 0.1 * (f as f64 * 0.3).sin());
+        let base = Isometry3::from_parts(
+            Translation3::new(x, y, 0.0),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+        );
+        let (depth, hazard_index) = render_room(&(base * camera), w as usize, h as usize, k);
+        let frame = RgbdFrame {
+            header: FrameHeader {
+                robot_id: "go1".into(),
+                seq: f as u64 + 1,
+                stamp: 0.1 * f as f64,
+                intrinsics: CameraIntrinsics {
+                    width: w,
+                    height: h,
+                    fx: k.0,
+                    fy: k.1,
+                    cx: k.2,
+                    cy: k.3,
+                },
+                camera_to_base: pose3(&camera),
+                base_in_world: pose3(&base),
+            },
+            color: ColorImage::rgb8(w, h, vec![128; (w * h * 3) as usize]),
+            depth: DepthImage::millimetres(w, h, depth),
+            labels: Some(LabelImage {
+                width: w,
+                height: h,
+                ids: hazard_index.iter().map(|&i| u16::from(i)).collect(),
+                names: names
+                    .iter()
+                    .enumerate()
+                    .map(|(i, n)| InstanceLabel { id: i as u16 + 1, label: (*n).into() })
+                    .collect(),
+            }),
+            annotations: vec![],
+        };
+        let t = Instant::now();
+        let out = core.on_frame(&frame, 0.1 * f as f64)?;
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        if f < warmup {
+            continue;
+        }
+        times.push(ms);
+        if ms > 33.0 {
+            recenters_or_spikes += 1;
+            tracing::debug!(frame = f, ms, stages = ?core.status(0.1 * f as f64).stage_ms, "slow frame");
+            if std::env::var_os("LAC_BENCH_VERBOSE").is_some() {
+                eprintln!("slow frame {f}: {ms:.1} ms {:?}", core.status(0.1 * f as f64).stage_ms);
+            }
+        }
+        let _ = out;
+        for (stage, ms) in core.status(0.1 * f as f64).stage_ms {
+            stages.entry(stage).or_default().push(ms);
+        }
+    }
+    let pct = |v: &mut Vec<f64>, p: usize| {
+        v.sort_by(f64::total_cmp);
+        v[(v.len() * p / 100).min(v.len() - 1)]
+    };
+    let median = pct(&mut times, 50);
+    let p99 = pct(&mut times, 99);
+    let stage_medians: serde_json::Map<String, serde_json::Value> =
+        stages.iter_mut().map(|(k, v)| (k.clone(), json!(pct(v, 50)))).collect();
+    let row = json!({
+        "case": "edge-core-frame",
+        "image": format!("{w}x{h}"),
+        "grid": "800x800",
+        "frames": frames,
+        "median_ms": median,
+        "p99_ms": p99,
+        "stage_median_ms": stage_medians,
+        "frames_over_33ms": recenters_or_spikes,
+        "hazard_cells": core.map().map(|m| m.hazard().count()).unwrap_or(0),
+    });
+    if json_out {
+        println!("{row}");
+    } else {
+        println!(
+            "edge core per 640x480 frame: median {median:.2} ms, p99 {p99:.2} ms over {frames} frames"
+        );
+    }
+    Ok(())
+}
