@@ -19,6 +19,8 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Runs of one scenario file with one method; also writes the final map layers.
     Run(experiment::RunArgs),
+    /// LaC's success rate against sigma scale, temperature T and VLM latency (table and plot).
+    Sweep(experiment::SweepArgs),
     /// Render one camera frame of a scenario at a time and write PNGs to a directory.
     Render(render::RenderArgs),
     /// Measure render times along a route.
@@ -30,6 +32,7 @@ impl Cli {
         match self.command {
             Command::Experiment(a) => experiment::experiment(a),
             Command::Run(a) => experiment::run(a),
+            Command::Sweep(a) => experiment::sweep(a),
             Command::Render(a) => render::run(a),
             Command::RenderBench(a) => render_bench::run(a),
         }

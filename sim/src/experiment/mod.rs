@@ -8,6 +8,7 @@ pub mod output;
 pub mod pictures;
 pub mod plan;
 pub mod runner;
+pub mod sweep;
 
 pub use method::Method;
 pub use plan::{ExperimentResult, format_table, run_experiment};
