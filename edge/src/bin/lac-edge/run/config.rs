@@ -9,7 +9,10 @@ use lac_edge::core::EdgeConfig;
 use lac_shared::{Goal, KeySpace, Limits, RobotId, ZenohSettings};
 use serde::{Deserialize, Serialize};
 
-use super::segmenter::KNOWN_SEGMENTERS;
+use lac_edge::perceive::onnx::GroundedConfig;
+use lac_edge::perceive::text_signs::SignReaderConfig;
+
+use super::segmenter::{KNOWN_SEGMENTERS, is_known};
 
 /// Largest configuration file read.
 const MAX_CONFIG_BYTES: u64 = 1 << 20;
@@ -20,8 +23,13 @@ const MAX_CONFIG_BYTES: u64 = 1 << 20;
 pub struct RunConfig {
     /// First chunk(s) of every key expression (`lac` -> `lac/robot/{id}/rgbd`).
     pub key_prefix: String,
-    /// Perception backend by name (`label-image`).
+    /// Perception backend(s) by name: `label-image`, `onnx-grounded`, `text-signs`, or
+    /// several joined by `+` (e.g. `onnx-grounded+text-signs`).
     pub segmenter: String,
+    /// Settings of the `onnx-grounded` backend (Grounding DINO + EdgeSAM).
+    pub onnx_grounded: GroundedConfig,
+    /// Settings of the `text-signs` backend (PP-OCR sign reader).
+    pub text_signs: SignReaderConfig,
     /// A goal to drive to from the start; `lac/robot/{id}/goal` replaces it.
     pub goal: Option<GoalConfig>,
     /// The deterministic core: robot id, map, planner, controller, keyframes, cloud loss.
@@ -38,6 +46,8 @@ impl Default for RunConfig {
         Self {
             key_prefix: lac_shared::keys::DEFAULT_PREFIX.to_string(),
             segmenter: "label-image".to_string(),
+            onnx_grounded: GroundedConfig::default(),
+            text_signs: SignReaderConfig::default(),
             goal: None,
             edge: EdgeConfig::default(),
             zenoh: ZenohSettings::default(),
@@ -150,7 +160,7 @@ impl RunConfig {
         RobotId::new(self.edge.robot_id.clone()).map_err(|e| anyhow!("`edge.robot_id`: {e}"))?;
         self.edge.validate()?;
         self.zenoh.validate().map_err(|e| anyhow!("`zenoh`: {e}"))?;
-        if !KNOWN_SEGMENTERS.contains(&self.segmenter.as_str()) {
+        if !is_known(&self.segmenter) {
             bail!(
                 "`segmenter`: unknown backend {:?}; known: {}",
                 self.segmenter,

@@ -31,7 +31,7 @@ fn zerr(what: &'static str) -> impl Fn(zenoh::Error) -> anyhow::Error {
 
 /// Builds the core, restoring the map snapshot when configured and present.
 fn build_core(config: &RunConfig) -> anyhow::Result<EdgeCore> {
-    let segmenter = segmenter::build(&config.segmenter)?;
+    let segmenter = segmenter::build(&config.segmenter, &config.onnx_grounded, &config.text_signs)?;
     let mut core = EdgeCore::new(config.edge.clone(), segmenter)?;
     if let (Some(path), true) = (&config.snapshot.path, config.snapshot.restore) {
         restore_map(&mut core, path);
