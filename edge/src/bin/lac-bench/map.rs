@@ -104,31 +104,16 @@ fn run_grid_case(case: &GridCase, json_out: bool) -> anyhow::Result<()> {
         let t = Instant::now();
         ours.set_hazard_cells(&changes)?;
         ours_ms.push(ms(t));
+        // The reference applies the same changes; it is timed (with its full rebuild)
+        // on the first `reference_frames` frames and kept in step on the others.
+        let t = Instant::now();
+        reference.apply_changes(&changes, n);
         if f < case.reference_frames {
-            let t = Instant::now();
-            for &(i, l, _) in &changes {
-                let key = ((i % n) as i32, (i / n) as i32);
-                if l > 0 {
-                    reference.anxiety.insert(key, l);
-                } else {
-                    reference.anxiety.remove(&key);
-                }
-            }
             let fused = reference.rebuild();
             reference_ms.push(ms(t));
             let err =
                 fused.iter().zip(ours.fused()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
             max_abs_err = max_abs_err.max(err);
-        } else {
-            // Keep the reference's cells in step for later comparisons.
-            for &(i, l, _) in &changes {
-                let key = ((i % n) as i32, (i / n) as i32);
-                if l > 0 {
-                    reference.anxiety.insert(key, l);
-                } else {
-                    reference.anxiety.remove(&key);
-                }
-            }
         }
     }
     let final_err = reference

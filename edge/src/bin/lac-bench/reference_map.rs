@@ -32,6 +32,18 @@ impl ReferenceMap {
         }
     }
 
+    /// Sets or removes cells: `(cell index, level, label)` on an `n`-wide grid.
+    pub fn apply_changes(&mut self, changes: &[(usize, u8, u16)], n: usize) {
+        for &(i, l, _) in changes {
+            let key = ((i % n) as i32, (i / n) as i32);
+            if l > 0 {
+                self.anxiety.insert(key, l);
+            } else {
+                self.anxiety.remove(&key);
+            }
+        }
+    }
+
     /// Rebuilds the whole cost map from the dictionaries: stamp a square kernel (cut at
     /// the truncation radius) around every hazard cell, keep the max, fuse with obstacles.
     pub fn rebuild(&self) -> Vec<f32> {
