@@ -67,10 +67,8 @@ mod tests {
 
     #[test]
     fn onnx_backends_without_models_fail_at_start_naming_the_problem() {
-        let mut g = GroundedConfig::default();
-        g.models = "/nonexistent/grounded".into();
-        let mut s = SignReaderConfig::default();
-        s.models = "/nonexistent/ppocr".into();
+        let g = GroundedConfig { models: "/nonexistent/grounded".into(), ..Default::default() };
+        let s = SignReaderConfig { models: "/nonexistent/ppocr".into(), ..Default::default() };
         let err = format!("{:#}", build("onnx-grounded", &g, &s).err().unwrap());
         assert!(err.contains("onnx-grounded"), "{err}");
         let err = format!("{:#}", build("label-image+text-signs", &g, &s).err().unwrap());
