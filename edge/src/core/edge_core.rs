@@ -307,9 +307,11 @@ impl EdgeCore {
             }
             _ => None,
         };
+        let t_follow = Instant::now();
         if map.follow(pose.x, pose.y).is_some() {
             self.planner = None;
         }
+        let t_follow = t_follow.elapsed();
         let t1 = Instant::now();
         map.integrate_frame(&depth_frame(frame), masks.as_ref())?;
         let t_map = t1.elapsed();
@@ -335,6 +337,7 @@ impl EdgeCore {
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         self.stage_ms.insert("segment".into(), ms(t_segment));
         self.stage_ms.insert("map".into(), ms(t_map));
+        self.stage_ms.insert("recentre".into(), ms(t_follow));
         self.stage_ms.insert("plan".into(), ms(t_plan));
         self.stage_ms.insert("control".into(), ms(t_control));
         self.stage_ms.insert("total".into(), ms(t0.elapsed()));

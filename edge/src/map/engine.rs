@@ -5,7 +5,7 @@
 use super::config::{ForgettingPolicy, MapConfig};
 use super::error::MapError;
 use super::experience::{EventGaussian, ExperienceLayer};
-use super::grid::{CellRect, GridGeometry};
+use super::grid::{CellRect, GridGeometry, dense};
 use super::hazard::{HazardLayer, LabelTable};
 use super::inflation::Inflation;
 use super::obstacle::{ObstacleLayer, walk_ray};
@@ -87,25 +87,25 @@ impl CostMapEngine {
             hazard: HazardLayer::new(n),
             experience: ExperienceLayer::new(n, config.experience.truncation_sigmas),
             labels: LabelTable::default(),
-            hazard_cost: vec![0.0; n],
-            fused: vec![0.0; n],
+            hazard_cost: dense(n, 0.0),
+            fused: dense(n, 0.0),
             inflation: Inflation::new(&config.inflation, geometry.resolution),
-            inflated: vec![0.0; n],
+            inflated: dense(n, 0.0),
             footprint_propagator: Propagator::with_footprint(
                 &config.gaussian,
                 geometry.resolution,
                 if config.inflation.enabled { config.inflation.inscribed_radius_m } else { 0.0 },
             ),
-            footprint_hazard: vec![0.0; n],
-            planning: vec![0.0; n],
+            footprint_hazard: dense(n, 0.0),
+            planning: dense(n, 0.0),
             prior,
             projector: Projector::default(),
             observation: FrameObservation::default(),
             in_view: Vec::new(),
-            view_stamp: vec![0; n],
+            view_stamp: dense(n, 0),
             view_frame: 0,
             changed: Vec::new(),
-            change_pending: vec![false; n],
+            change_pending: dense(n, false),
             recentered: false,
             config,
             geometry,
@@ -567,31 +567,32 @@ fn shift_dirty_bands(w: usize, h: usize, dx: i64, dy: i64, r: usize) -> Vec<Cell
     out
 }
 
-/// Moves a row-major grid so that new `(x, y)` holds old `(x + dx, y + dy)`.
+/// Moves a row-major grid so that new `(x, y)` holds old `(x + dx, y + dy)`: one
+/// memmove of the whole array by `dy * w + dx`, then the cells that came from outside
+/// the window (exposed rows and columns) are filled.
 fn shift_grid<T: Copy>(data: &mut [T], w: usize, h: usize, dx: i64, dy: i64, fill: T) {
     let (wi, hi) = (w as i64, h as i64);
     if dx.abs() >= wi || dy.abs() >= hi {
         data.fill(fill);
         return;
     }
-    let rows: Box<dyn Iterator<Item = i64>> =
-        if dy > 0 { Box::new(0..hi) } else { Box::new((0..hi).rev()) };
-    let (x_lo, x_hi) = ((-dx).max(0), (wi - dx).min(wi));
-    for y in rows {
-        let src_y = y + dy;
-        let dst = (y * wi) as usize;
-        if src_y < 0 || src_y >= hi {
-            data[dst..dst + w].fill(fill);
-            continue;
+    let n = data.len() as i64;
+    let k = dy * wi + dx;
+    if k > 0 {
+        data.copy_within(k as usize.., 0);
+    } else if k < 0 {
+        data.copy_within(..(n + k) as usize, (-k) as usize);
+    }
+    if dy > 0 {
+        data[((hi - dy) * wi) as usize..].fill(fill);
+    } else if dy < 0 {
+        data[..((-dy) * wi) as usize].fill(fill);
+    }
+    if dx != 0 {
+        let (x0, x1) = if dx > 0 { (wi - dx, wi) } else { (0, -dx) };
+        for row in data.chunks_exact_mut(w) {
+            row[x0 as usize..x1 as usize].fill(fill);
         }
-        let src = (src_y * wi) as usize;
-        let n = (x_hi - x_lo) as usize;
-        data.copy_within(
-            src + (x_lo + dx) as usize..src + (x_lo + dx) as usize + n,
-            dst + x_lo as usize,
-        );
-        data[dst..dst + x_lo as usize].fill(fill);
-        data[dst + x_hi as usize..dst + w].fill(fill);
     }
 }
 

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::MapError;
-use super::grid::{CellRect, GridGeometry};
+use super::grid::{CellRect, GridGeometry, dense};
 
 /// An anisotropic Gaussian in the world frame: `peak * exp(-0.5 d^T C^-1 d)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -97,7 +97,7 @@ pub struct ExperienceLayer {
 
 impl ExperienceLayer {
     pub fn new(cells: usize, truncation_sigmas: f64) -> Self {
-        Self { events: Vec::new(), value: vec![0.0; cells], truncation: truncation_sigmas }
+        Self { events: Vec::new(), value: dense(cells, 0.0), truncation: truncation_sigmas }
     }
 
     pub fn events(&self) -> &[EventGaussian] {

@@ -3,6 +3,16 @@
 
 use serde::{Deserialize, Serialize};
 
+/// A dense per-cell array with every element written now, so its memory is mapped at
+/// construction rather than on first use in the middle of a frame (a zeroed `vec!` is
+/// mapped lazily by the allocator and faults page by page when first written).
+pub fn dense<T: Copy>(cells: usize, value: T) -> Vec<T> {
+    let mut v = Vec::with_capacity(cells);
+    v.resize(cells, value);
+    std::hint::black_box(v.as_mut_slice());
+    v
+}
+
 /// A rectangle of cells, half-open: `x0 <= x < x1`, `y0 <= y < y1`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct CellRect {

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use super::config::{ForgettingPolicy, HazardConfig};
-use super::grid::CellRect;
+use super::grid::{CellRect, dense};
 use super::projection::{Anxiety, HazardHit};
 
 /// No label in a cell.
@@ -80,15 +80,15 @@ fn rank(a: Anxiety) -> u8 {
 impl HazardLayer {
     pub fn new(cells: usize) -> Self {
         Self {
-            level: vec![0; cells],
-            label: vec![NO_LABEL; cells],
-            accepted: vec![false; cells],
-            history: vec![0; cells],
-            history_frame: vec![0; cells],
-            pending: vec![0; cells],
-            pending_label: vec![NO_LABEL; cells],
-            misses: vec![0; cells],
-            seen_stamp: vec![0; cells],
+            level: dense(cells, 0),
+            label: dense(cells, NO_LABEL),
+            accepted: dense(cells, false),
+            history: dense(cells, 0),
+            history_frame: dense(cells, 0),
+            pending: dense(cells, 0),
+            pending_label: dense(cells, NO_LABEL),
+            misses: dense(cells, 0),
+            seen_stamp: dense(cells, 0),
             frame: 0,
         }
     }

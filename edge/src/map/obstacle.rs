@@ -3,7 +3,7 @@
 //! obstacle that moves away (a door swinging open) is cleared. A static prior is kept.
 
 use super::config::ObstacleConfig;
-use super::grid::{CellRect, GridGeometry};
+use super::grid::{CellRect, GridGeometry, dense};
 use super::projection::FrameObservation;
 
 /// Prior cell states from a static map.
@@ -27,11 +27,11 @@ pub struct ObstacleLayer {
 impl ObstacleLayer {
     pub fn new(cells: usize) -> Self {
         Self {
-            log_odds: vec![0.0; cells],
-            observed: vec![false; cells],
-            occupied: vec![false; cells],
-            prior: vec![PRIOR_UNKNOWN; cells],
-            stamp: vec![0; cells],
+            log_odds: dense(cells, 0.0),
+            observed: dense(cells, false),
+            occupied: dense(cells, false),
+            prior: dense(cells, PRIOR_UNKNOWN),
+            stamp: dense(cells, 0),
             frame: 0,
         }
     }
