@@ -97,7 +97,7 @@ async fn without_a_cloud_mapping_goes_on_and_failures_are_counted() {
     let id = robot();
     let mut maps = collect(&session, k.costmap(&id)).await;
     let mut statuses = collect(&session, k.status(&id)).await;
-    let extra = "[edge.keyframe]\nmin_interval_s = 0.2\n[edge.cloud]\nquery_timeout_s = 0.4";
+    let extra = "[edge.keyframe]\nmin_interval_s = 0.2\n[edge.cloud]\nquery_timeout_s = 0.4\nretry_after_s = 0.1";
     let mut edge = EdgeProcess::start(dir.path(), "edge", &config_toml(port, "", extra), &[]);
     wait_for_edge(&session, &mut edge).await;
 
