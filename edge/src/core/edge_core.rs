@@ -288,11 +288,12 @@ impl EdgeCore {
             }
         };
         let t_segment = t0.elapsed();
-        if self.map.is_none() {
-            let engine = CostMapEngine::new(self.config.map.clone(), pose.x, pose.y)?;
-            self.map = Some(engine);
-        }
-        let Some(map) = self.map.as_mut() else { unreachable_map() };
+        let map = match &mut self.map {
+            Some(map) => map,
+            slot @ None => {
+                slot.insert(CostMapEngine::new(self.config.map.clone(), pose.x, pose.y)?)
+            }
+        };
         let masks = match &segmentation {
             Some(seg) if !seg.masks.is_empty() => {
                 let hazards: Vec<(MaskedHazard, &[u8])> = seg
@@ -583,10 +584,4 @@ fn nearest_passable(
         }
     }
     best.map(|b| b.1)
-}
-
-#[cold]
-fn unreachable_map() -> ! {
-    // `map` is set just above; this cannot happen.
-    panic!("map missing after initialisation")
 }

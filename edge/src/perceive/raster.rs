@@ -2,7 +2,9 @@
 //! bilinear resizing with half-pixel centres and edge clamping (as OpenCV's and
 //! PyTorch's linear resize without antialiasing), computed in `f32`.
 
-use lac_shared::{ColorEncoding, ColorImage};
+use lac_shared::{
+    CameraIntrinsics, ColorEncoding, ColorImage, DepthImage, FrameHeader, Pose3, RgbdFrame,
+};
 
 use super::PerceiveError;
 
@@ -152,6 +154,27 @@ pub fn normalise_planar(
         }
     }
     out
+}
+
+/// A still image as a frame for the perception backends (`lac-edge segment`,
+/// `lac-bench perceive`): the colour image with no depth, identity poses and a 1.2 rad
+/// field of view.
+pub fn still_frame(image: image::RgbImage, robot_id: &str) -> RgbdFrame {
+    let (w, h) = (image.width(), image.height());
+    RgbdFrame {
+        header: FrameHeader {
+            robot_id: robot_id.into(),
+            seq: 0,
+            stamp: 0.0,
+            intrinsics: CameraIntrinsics::from_hfov(w, h, 1.2),
+            camera_to_base: Pose3::identity(),
+            base_in_world: Pose3::identity(),
+        },
+        color: ColorImage::rgb8(w, h, image.into_raw()),
+        depth: DepthImage::millimetres(w, h, vec![0; (w * h) as usize]),
+        labels: None,
+        annotations: vec![],
+    }
 }
 
 #[cfg(test)]

@@ -365,7 +365,6 @@ pub fn run_once(
 
 fn strip_frame(frame: &lac_shared::RgbdFrame, core: &EdgeCore, t: f64) -> StripFrame {
     let hazards = core.active_hazards(t);
-    let labels = frame.labels.as_ref();
     let queries = core.hazard_queries();
     let mut seg = LabelImageSegmenter::new();
     let masks = lac_edge::perceive::Segmenter::segment(&mut seg, frame, queries)
@@ -378,7 +377,6 @@ fn strip_frame(frame: &lac_shared::RgbdFrame, core: &EdgeCore, t: f64) -> StripF
             *slot |= v != 0;
         }
     }
-    let _ = labels;
     let report = hazards.report.as_ref();
     StripFrame {
         width: frame.color.width,

@@ -9,9 +9,10 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use lac_edge::perceive::onnx::{GroundedConfig, GroundedSegmenter, RuntimeConfig};
+use lac_edge::perceive::raster::still_frame;
 use lac_edge::perceive::text_signs::{SignReader, SignReaderConfig};
 use lac_edge::perceive::{HazardQuery, Segmenter};
-use lac_shared::{CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Pose3, RgbdFrame};
+use lac_shared::RgbdFrame;
 use serde_json::{Value, json};
 
 fn python() -> anyhow::Result<PathBuf> {
@@ -44,22 +45,7 @@ fn script(python: &Path, name: &str, args: &[&str]) -> anyhow::Result<String> {
 }
 
 fn frame(path: &Path) -> anyhow::Result<RgbdFrame> {
-    let img = image::open(path)?.to_rgb8();
-    let (w, h) = (img.width(), img.height());
-    Ok(RgbdFrame {
-        header: FrameHeader {
-            robot_id: "bench".into(),
-            seq: 0,
-            stamp: 0.0,
-            intrinsics: CameraIntrinsics::from_hfov(w, h, 1.2),
-            camera_to_base: Pose3::identity(),
-            base_in_world: Pose3::identity(),
-        },
-        color: ColorImage::rgb8(w, h, img.into_raw()),
-        depth: DepthImage::millimetres(w, h, vec![0; (w * h) as usize]),
-        labels: None,
-        annotations: vec![],
-    })
+    Ok(still_frame(image::open(path)?.to_rgb8(), "bench"))
 }
 
 /// Mean and minimum milliseconds of `frames` calls after one warm-up, and the mean of

@@ -8,9 +8,10 @@ use anyhow::{Context, bail};
 use clap::Args;
 use lac_edge::map::Anxiety;
 use lac_edge::perceive::onnx::{GroundedConfig, GroundedSegmenter, RuntimeConfig};
+use lac_edge::perceive::raster::still_frame;
 use lac_edge::perceive::text_signs::{SignReader, SignReaderConfig};
 use lac_edge::perceive::{HazardQuery, Segmentation, Segmenter};
-use lac_shared::{CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Pose3, RgbdFrame};
+use lac_shared::RgbdFrame;
 use serde_json::json;
 
 #[derive(Debug, Args)]
@@ -44,21 +45,7 @@ pub struct SegmentArgs {
 fn frame_from(path: &PathBuf) -> anyhow::Result<RgbdFrame> {
     let img =
         image::open(path).with_context(|| format!("reading image {}", path.display()))?.to_rgb8();
-    let (w, h) = (img.width(), img.height());
-    Ok(RgbdFrame {
-        header: FrameHeader {
-            robot_id: "cli".into(),
-            seq: 0,
-            stamp: 0.0,
-            intrinsics: CameraIntrinsics::from_hfov(w, h, 1.2),
-            camera_to_base: Pose3::identity(),
-            base_in_world: Pose3::identity(),
-        },
-        color: ColorImage::rgb8(w, h, img.into_raw()),
-        depth: DepthImage::millimetres(w, h, vec![0; (w * h) as usize]),
-        labels: None,
-        annotations: vec![],
-    })
+    Ok(still_frame(img, "cli"))
 }
 
 fn backend(args: &SegmentArgs) -> anyhow::Result<Box<dyn Segmenter>> {
