@@ -119,5 +119,5 @@ pub use keyframe::KeyframeRequest;
 pub use keys::{KeyError, KeySpace, ParsedKey, RobotId, RobotTopic};
 pub use limits::Limits;
 pub use report::{Hazard, HazardReport, ReportError};
-pub use status::{CloudLink, EdgeStatus};
+pub use status::{CloudLink, EdgeStatus, MapSummary};
 pub use zenoh_config::{ConfigError, ZenohMode, ZenohSettings};

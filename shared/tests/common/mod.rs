@@ -7,7 +7,7 @@ use lac_shared::status::CloudLink;
 use lac_shared::{
     ActiveHazards, Annotation, CameraIntrinsics, ColorImage, CostMapMsg, DepthData, DepthImage,
     EdgeStatus, FrameHeader, Goal, Hazard, HazardReport, InstanceLabel, KeyframeRequest,
-    LabelImage, Pose2, Pose3, RgbdFrame, VelocityCommand,
+    LabelImage, MapSummary, Pose2, Pose3, RgbdFrame, VelocityCommand,
 };
 use proptest::collection::{btree_map, vec};
 use proptest::num::f64 as f64s;
@@ -242,6 +242,7 @@ pub fn edge_status() -> impl Strategy<Value = EdgeStatus> {
         btree_map(label(), non_negative(), 0..4),
         (cloud_link(), proptest::option::of(non_negative()), proptest::option::of(any::<u64>())),
         (any::<bool>(), btree_map(label(), any::<u64>(), 0..4)),
+        proptest::option::of(map_summary()),
     )
         .prop_map(
             |(
@@ -249,6 +250,7 @@ pub fn edge_status() -> impl Strategy<Value = EdgeStatus> {
                 stage_ms,
                 (cloud_link, report_age_s, report_keyframe_seq),
                 (report_stale, counters),
+                map,
             )| EdgeStatus {
                 robot_id,
                 stamp,
@@ -260,6 +262,30 @@ pub fn edge_status() -> impl Strategy<Value = EdgeStatus> {
                 report_keyframe_seq,
                 report_stale,
                 counters,
+                map,
+            },
+        )
+}
+
+pub fn map_summary() -> impl Strategy<Value = MapSummary> {
+    (
+        (64u32..2000, 64u32..2000, 0.001f64..10.0, finite(), finite()),
+        [0u64..1000, 0u64..1000, 0u64..1000, 0u64..1000],
+        (any::<u64>(), 0u64..1000),
+    )
+        .prop_map(
+            |((width, height, resolution, origin_x, origin_y), by_level, (digest, obstacle))| {
+                MapSummary {
+                    width,
+                    height,
+                    resolution,
+                    origin_x,
+                    origin_y,
+                    hazard_cells: by_level.iter().sum(),
+                    hazard_cells_by_level: by_level,
+                    hazard_digest: digest,
+                    obstacle_cells: obstacle,
+                }
             },
         )
 }
