@@ -14,6 +14,7 @@ pub mod geom;
 pub mod render;
 pub mod robot;
 pub mod scenario;
+pub mod serve;
 pub mod world;
 
 pub use collision::Contact;

@@ -3,6 +3,7 @@
 mod experiment;
 mod render;
 mod render_bench;
+mod serve;
 
 use clap::{Parser, Subcommand};
 
@@ -25,6 +26,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Measure render times along a route.
     RenderBench(render_bench::BenchArgs),
+    /// Serve a scenario in real time over zenoh as a robot for `lac-edge run`, with an HTTP status.
+    Serve(serve::ServeArgs),
 }
 
 impl Cli {
@@ -35,6 +38,7 @@ impl Cli {
             Command::Sweep(a) => experiment::sweep(a),
             Command::Render(a) => render::run(a),
             Command::RenderBench(a) => render_bench::run(a),
+            Command::Serve(a) => serve::run(a),
         }
     }
 }

@@ -1,0 +1,291 @@
+//! The zenoh/tokio shell of `lac-sim serve`: opens the session, publishes frames, goal and
+//! run state, subscribes to commands and to what the edge sends back, watches the edge's
+//! liveliness token, serves HTTP, and on SIGINT/SIGTERM stops everything in order.
+
+use std::sync::atomic::Ordering;
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, anyhow};
+use lac_shared::{Goal, Limits};
+use tracing::{error, info, warn};
+use zenoh::Wait;
+use zenoh::qos::{CongestionControl, Priority};
+use zenoh::sample::SampleKind;
+
+use super::clock::SimClock;
+use super::config::{ServeConfig, sim_status_key};
+use super::core::ServeCore;
+use super::frames::{FrameSink, RenderJob, spawn_renderer};
+use super::observed::EdgeObservations;
+use super::publish::{publish_goals, publish_status};
+use super::signals::Signals;
+use super::state::{Counters, SharedState, lock};
+use super::world_loop::WorldLoop;
+use crate::render::Renderer;
+use crate::robot::VelocityCommand;
+use crate::scenario::Scenario;
+
+/// How long shutdown waits for the world and render threads.
+const SHUTDOWN_WAIT: Duration = Duration::from_secs(10);
+
+/// What `lac-sim serve` runs.
+pub struct ServeOptions {
+    pub scenario: Scenario,
+    pub route: usize,
+    pub config: ServeConfig,
+    /// Publish the route goal whenever the edge's token appears.
+    pub publish_goal: bool,
+    /// Stop serving once the run finished (goal, collision or time limit).
+    pub exit_on_finish: bool,
+}
+
+fn zerr(what: &'static str) -> impl Fn(zenoh::Error) -> anyhow::Error {
+    move |e| anyhow!("{what}: {e}")
+}
+
+/// Logs the first few occurrences of a recurring problem, then every hundredth.
+fn worth_logging(count: u64) -> bool {
+    count <= 10 || count.is_multiple_of(100)
+}
+
+/// Serves the scenario until SIGINT/SIGTERM (or the end of the run with `exit_on_finish`).
+pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
+    let mut signals = Signals::new()?;
+    let ServeOptions { scenario, route, config, publish_goal, exit_on_finish } = options;
+    config.validate()?;
+    let keys = config.keys()?;
+    let id = config.robot()?;
+    let core = ServeCore::new(&scenario, route, config.core_settings())?;
+    let renderer = Renderer::new(config.camera).context("`camera`")?;
+    let goal = core.route().goal;
+    let goal = Goal { x: goal.x, y: goal.y, yaw: None };
+    let started = Instant::now();
+    let shared = Arc::new(SharedState {
+        started,
+        scenario: scenario.name.clone(),
+        route: core.route().name.clone(),
+        robot_id: id.to_string(),
+        rate_window_s: config.costmap_rate_window_s,
+        clock: Mutex::new(SimClock::new(config.realtime_factor, started)),
+        core: Mutex::new(core.snapshot()),
+        observed: Mutex::new(EdgeObservations::new(config.costmap_ring)),
+        counters: Counters::default(),
+        shutdown: Default::default(),
+    });
+
+    let listener = tokio::net::TcpListener::bind(&config.http)
+        .await
+        .with_context(|| format!("cannot listen for HTTP on {}", config.http))?;
+    let http_addr = listener.local_addr().context("HTTP listener address")?;
+
+    let zenoh_config = config.zenoh.to_config().map_err(|e| anyhow!("`zenoh`: {e}"))?;
+    let session = zenoh::open(zenoh_config).await.map_err(zerr("cannot open the zenoh session"))?;
+    let rgbd = session
+        .declare_publisher(keys.rgbd(&id))
+        .congestion_control(CongestionControl::Drop)
+        .priority(Priority::DataHigh)
+        .await
+        .map_err(zerr("cannot declare the frame publisher"))?;
+    let sink: FrameSink = Box::new(move |bytes| rgbd.put(bytes).wait().map_err(|e| e.to_string()));
+    let (job_tx, job_rx) = mpsc::sync_channel::<RenderJob>(0);
+    let render_thread = spawn_renderer(renderer, id.to_string(), job_rx, sink, shared.clone())
+        .context("cannot start the render thread")?;
+
+    let limits = Limits::default();
+    let (cmd_tx, cmd_rx) = mpsc::channel::<VelocityCommand>();
+    let cmd_sub = {
+        let (shared, limits) = (shared.clone(), limits.clone());
+        session
+            .declare_subscriber(keys.cmd_vel(&id))
+            .callback(move |sample| {
+                let bytes = sample.payload().to_bytes();
+                match lac_shared::VelocityCommand::decode(&bytes, &limits) {
+                    Ok(c) => {
+                        Counters::bump(&shared.counters.cmd_received);
+                        let cmd = VelocityCommand::new(c.linear_x, c.linear_y, c.angular_z);
+                        let _ = cmd_tx.send(cmd);
+                    }
+                    Err(e) => {
+                        let n = shared.counters.cmd_rejected.fetch_add(1, Ordering::Relaxed) + 1;
+                        if worth_logging(n) {
+                            warn!(rejected = n, error = %e, "velocity command rejected");
+                        }
+                    }
+                }
+            })
+            .await
+            .map_err(zerr("cannot subscribe to velocity commands"))?
+    };
+    let costmap_sub = {
+        let shared = shared.clone();
+        session
+            .declare_subscriber(keys.costmap(&id))
+            .callback(move |_sample| {
+                let at = shared.wall_s();
+                lock(&shared.observed).costmap_arrived(at);
+            })
+            .await
+            .map_err(zerr("cannot subscribe to cost maps"))?
+    };
+    let status_sub = {
+        let (shared, limits) = (shared.clone(), limits.clone());
+        session
+            .declare_subscriber(keys.status(&id))
+            .callback(move |sample| {
+                let bytes = sample.payload().to_bytes();
+                if !lock(&shared.observed).edge_status_arrived(&bytes, &limits) {
+                    warn!("edge status rejected");
+                }
+            })
+            .await
+            .map_err(zerr("cannot subscribe to edge status"))?
+    };
+    let hazards_sub = {
+        let (shared, limits) = (shared.clone(), limits.clone());
+        session
+            .declare_subscriber(keys.hazards(&id))
+            .callback(move |sample| {
+                let bytes = sample.payload().to_bytes();
+                if !lock(&shared.observed).hazards_arrived(&bytes, &limits) {
+                    warn!("edge hazards message rejected");
+                }
+            })
+            .await
+            .map_err(zerr("cannot subscribe to edge hazards"))?
+    };
+    let (token_tx, token_rx) = tokio::sync::mpsc::unbounded_channel::<()>();
+    let edge_watch = {
+        let shared = shared.clone();
+        session
+            .liveliness()
+            .declare_subscriber(keys.health_edge(&id))
+            .history(true)
+            .callback(move |sample| {
+                let alive = sample.kind() == SampleKind::Put;
+                lock(&shared.observed).edge_token(alive);
+                info!(alive, key = %sample.key_expr(), "edge liveliness changed");
+                if alive {
+                    let _ = token_tx.send(());
+                }
+            })
+            .await
+            .map_err(zerr("cannot watch the edge's liveliness"))?
+    };
+    let goal_task = tokio::spawn(publish_goals(
+        session.clone(),
+        keys.goal(&id),
+        goal,
+        publish_goal,
+        token_rx,
+        shared.clone(),
+    ));
+    let status_task = tokio::spawn(publish_status(
+        session.clone(),
+        sim_status_key(&keys, &id),
+        Duration::from_secs_f64(1.0 / config.status_rate_hz),
+        shared.clone(),
+    ));
+
+    let (http_stop_tx, http_stop_rx) = tokio::sync::oneshot::channel::<()>();
+    let app = super::http::router(shared.clone());
+    let mut http_task = tokio::spawn(async move {
+        axum::serve(listener, app)
+            .with_graceful_shutdown(async {
+                let _ = http_stop_rx.await;
+            })
+            .await
+    });
+
+    let (finish_tx, mut finish_rx) = tokio::sync::oneshot::channel::<()>();
+    let world_loop = WorldLoop {
+        core,
+        shared: shared.clone(),
+        commands: cmd_rx,
+        render: job_tx,
+        camera_rate_hz: config.camera_rate_hz,
+        on_finish: exit_on_finish.then(|| {
+            Box::new(move || {
+                let _ = finish_tx.send(());
+            }) as Box<dyn FnOnce() + Send>
+        }),
+    };
+    let world_thread = std::thread::Builder::new()
+        .name("lac-sim-world".into())
+        .spawn(move || world_loop.run())
+        .context("cannot start the world thread")?;
+
+    info!(
+        scenario = %scenario.name,
+        route = %shared.route,
+        robot = %id,
+        rgbd = %keys.rgbd(&id),
+        cmd_vel = %keys.cmd_vel(&id),
+        status = %sim_status_key(&keys, &id),
+        http = %http_addr,
+        zid = %session.zid(),
+        realtime_factor = config.realtime_factor,
+        "simulator serving"
+    );
+
+    let mut failure = None;
+    tokio::select! {
+        signal = signals.next() => info!(signal, "shutting down"),
+        _ = &mut finish_rx => info!("run finished; shutting down (--exit-on-finish)"),
+        result = &mut http_task => {
+            let reason = match result {
+                Ok(Ok(())) => "the HTTP server stopped".to_string(),
+                Ok(Err(e)) => format!("the HTTP server failed: {e}"),
+                Err(e) => format!("the HTTP server task failed: {e}"),
+            };
+            error!(%reason);
+            failure = Some(reason);
+        }
+    }
+
+    shared.shutdown.store(true, Ordering::Relaxed);
+    for (what, result) in [
+        ("commands", cmd_sub.undeclare().await),
+        ("cost maps", costmap_sub.undeclare().await),
+        ("edge status", status_sub.undeclare().await),
+        ("hazards", hazards_sub.undeclare().await),
+        ("edge liveliness", edge_watch.undeclare().await),
+    ] {
+        if let Err(e) = result {
+            warn!(what, error = %e, "cannot undeclare a subscriber");
+        }
+    }
+    let joined = tokio::time::timeout(
+        SHUTDOWN_WAIT,
+        tokio::task::spawn_blocking(move || {
+            world_thread.join().is_ok() && render_thread.join().is_ok()
+        }),
+    )
+    .await;
+    if !matches!(joined, Ok(Ok(true))) {
+        error!("the world or render thread did not stop cleanly");
+    }
+    goal_task.abort();
+    status_task.abort();
+    let final_status = shared.status();
+    if let Ok(json) = serde_json::to_vec(&final_status) {
+        let _ = session.put(sim_status_key(&keys, &id), json).await;
+    }
+    let _ = http_stop_tx.send(());
+    let _ = tokio::time::timeout(SHUTDOWN_WAIT, http_task).await;
+    if let Err(e) = session.close().await {
+        warn!(error = %e, "cannot close the zenoh session");
+    }
+    info!(
+        sim_time_s = final_status.core.sim_time_s,
+        goal_reached = final_status.core.goal_reached,
+        collisions = final_status.core.collisions.len(),
+        timed_out = final_status.core.timed_out,
+        frames_published = final_status.frames_published,
+        "simulator stopped"
+    );
+    match failure {
+        Some(reason) => Err(anyhow!(reason)),
+        None => Ok(()),
+    }
+}
