@@ -3,10 +3,14 @@
 //! hits, ray endpoints for clearing, hazard cells), reusing its buffers between frames.
 
 use nalgebra::Isometry3;
+use rayon::prelude::*;
 
 use super::config::ProjectionConfig;
 use super::error::MapError;
 use super::grid::GridGeometry;
+use super::projection_pass::{
+    OBSTACLE_HIT, PARALLEL_MIN_PIXELS, PixelPass, RAY_END, ROW_CHUNKS, RowChunk,
+};
 
 /// Largest accepted depth image side, in pixels.
 pub const MAX_IMAGE_SIDE: usize = 8192;
@@ -201,6 +205,8 @@ pub struct Projector {
     hazard_slot: Vec<u32>,
     stamp_hazard: Vec<u32>,
     frame: u32,
+    /// Per-row-chunk results of the pixel pass, reused between frames.
+    chunks: Vec<RowChunk>,
 }
 
 fn rank(a: Anxiety) -> u8 {
@@ -268,83 +274,72 @@ impl Projector {
         self.col_ray.extend((0..w).map(|u| (u as f64 - intr.cx) / intr.fx));
 
         let stride = config.pixel_stride.max(1);
-        let min_d = config.min_depth_m as f32;
-        let obs_max = config.obstacle_max_depth_m as f32;
-        let haz_max = config.hazard_max_depth_m as f32;
-        let max_d = obs_max.max(haz_max);
-        let (ob_lo, ob_hi) =
-            (config.obstacle_min_height_m as f32, config.obstacle_max_height_m as f32);
-        let (hz_lo, hz_hi) = (config.hazard_min_height_m as f32, config.hazard_max_height_m as f32);
-        let edge = config.depth_edge_filter.map(|e| (e.edge_abs_m as f32, e.edge_rel as f32));
         let (gw, gh) = (grid.width as f64, grid.height as f64);
-        let depth = &self.depth_m;
+        let pass = PixelPass {
+            depth: &self.depth_m,
+            col_ray: &self.col_ray,
+            width: w,
+            height: h,
+            stride,
+            min_d: config.min_depth_m as f32,
+            obs_max: config.obstacle_max_depth_m as f32,
+            haz_max: config.hazard_max_depth_m as f32,
+            obstacle_band: (
+                config.obstacle_min_height_m as f32,
+                config.obstacle_max_height_m as f32,
+            ),
+            hazard_band: (config.hazard_min_height_m as f32, config.hazard_max_height_m as f32),
+            edge: config.depth_edge_filter.map(|e| (e.edge_abs_m as f32, e.edge_rel as f32)),
+            grid_size: (gw, gh),
+            grid_width: grid.width,
+            axes: (rc0, rc1, rc2),
+            origin,
+            intrinsics: intr,
+            masks,
+        };
+        let rows = h.div_ceil(stride);
+        let chunk_count =
+            if rows * w.div_ceil(stride) < PARALLEL_MIN_PIXELS { 1 } else { ROW_CHUNKS.min(rows) };
+        self.chunks.resize_with(chunk_count.max(1), RowChunk::default);
+        let chunks = &mut self.chunks[..chunk_count.max(1)];
+        let n = chunks.len();
+        let range = |j: usize| (j * rows / n * stride)..((j + 1) * rows / n * stride).min(h);
+        if n == 1 {
+            pass.run(range(0), &mut chunks[0]);
+        } else {
+            chunks.par_iter_mut().enumerate().for_each(|(j, chunk)| pass.run(range(j), chunk));
+        }
 
-        for v in (0..h).step_by(stride) {
-            let b = (v as f64 - intr.cy) / intr.fy;
-            // Direction for u: rc0 * a_u + rc1 * b + rc2.
-            let row_dir = [rc1[0] * b + rc2[0], rc1[1] * b + rc2[1], rc1[2] * b + rc2[2]];
-            let row = &depth[v * w..(v + 1) * w];
-            let up = (v > 0).then(|| &depth[(v - 1) * w..v * w]);
-            let down = (v + 1 < h).then(|| &depth[(v + 1) * w..(v + 2) * w]);
-            let mask_row = masks.map(|m| &m.pixel_hazard[v * w..(v + 1) * w]);
-            for u in (0..w).step_by(stride) {
-                let z = row[u];
-                if !(z >= min_d && z <= max_d) {
-                    continue;
+        // Merge in row-major order, so the result does not depend on how rows were split.
+        for chunk in chunks.iter() {
+            out.valid_pixels += chunk.valid;
+            out.dropped_edge_pixels += chunk.dropped_edge;
+            out.out_of_grid_points += chunk.out_of_grid;
+            for p in &chunk.points {
+                let cell = p.cell as usize;
+                if p.flags & RAY_END != 0 && self.stamp_end[cell] != stamp {
+                    self.stamp_end[cell] = stamp;
+                    out.ray_ends.push(p.cell);
                 }
-                if let Some((abs, rel)) = edge {
-                    let limit = abs + rel * z;
-                    // Loaded depths are finite (no return = 0), so the difference is never NaN.
-                    let far = |n: f32| (n - z).abs() > limit;
-                    let l = u > 0 && far(row[u - 1]);
-                    let rr = u + 1 < w && far(row[u + 1]);
-                    let uu = up.is_some_and(|r| far(r[u]));
-                    let dd = down.is_some_and(|r| far(r[u]));
-                    if l || rr || uu || dd {
-                        out.dropped_edge_pixels += 1;
-                        continue;
-                    }
+                if p.flags & OBSTACLE_HIT != 0 && self.stamp_hit[cell] != stamp {
+                    self.stamp_hit[cell] = stamp;
+                    out.obstacle_hits.push(p.cell);
                 }
-                out.valid_pixels += 1;
-                let a = self.col_ray[u];
-                let zf = f64::from(z);
-                let px = origin[0] + zf * (rc0[0] * a + row_dir[0]);
-                let py = origin[1] + zf * (rc0[1] * a + row_dir[1]);
-                let pz = (origin[2] + zf * (rc0[2] * a + row_dir[2])) as f32;
-                // Truncation equals floor for the non-negative coordinates kept here.
-                if !(px >= 0.0 && py >= 0.0 && px < gw && py < gh) {
-                    out.out_of_grid_points += 1;
-                    continue;
-                }
-                let cell = py as usize * grid.width + px as usize;
-                if z <= obs_max {
-                    if self.stamp_end[cell] != stamp {
-                        self.stamp_end[cell] = stamp;
-                        out.ray_ends.push(cell as u32);
-                    }
-                    if pz >= ob_lo && pz <= ob_hi && self.stamp_hit[cell] != stamp {
-                        self.stamp_hit[cell] = stamp;
-                        out.obstacle_hits.push(cell as u32);
-                    }
-                }
-                if let (Some(mrow), Some(m)) = (mask_row, masks) {
-                    let k = mrow[u];
-                    if k != 0 && z <= haz_max && pz >= hz_lo && pz <= hz_hi {
-                        let hazard = m.hazards[usize::from(k) - 1];
-                        if self.stamp_hazard[cell] != stamp {
-                            self.stamp_hazard[cell] = stamp;
-                            self.hazard_slot[cell] = out.hazard_hits.len() as u32;
-                            out.hazard_hits.push(HazardHit {
-                                cell: cell as u32,
-                                label_id: hazard.label_id,
-                                anxiety: hazard.anxiety,
-                            });
-                        } else {
-                            let slot = &mut out.hazard_hits[self.hazard_slot[cell] as usize];
-                            if rank(hazard.anxiety) > rank(slot.anxiety) {
-                                slot.label_id = hazard.label_id;
-                                slot.anxiety = hazard.anxiety;
-                            }
+                if let (true, Some(m)) = (p.hazard != 0, masks) {
+                    let hazard = m.hazards[usize::from(p.hazard) - 1];
+                    if self.stamp_hazard[cell] != stamp {
+                        self.stamp_hazard[cell] = stamp;
+                        self.hazard_slot[cell] = out.hazard_hits.len() as u32;
+                        out.hazard_hits.push(HazardHit {
+                            cell: p.cell,
+                            label_id: hazard.label_id,
+                            anxiety: hazard.anxiety,
+                        });
+                    } else {
+                        let slot = &mut out.hazard_hits[self.hazard_slot[cell] as usize];
+                        if rank(hazard.anxiety) > rank(slot.anxiety) {
+                            slot.label_id = hazard.label_id;
+                            slot.anxiety = hazard.anxiety;
                         }
                     }
                 }
