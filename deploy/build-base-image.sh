@@ -26,10 +26,10 @@ fi
 
 inputs=()
 for bin in lac-edge lac-cloud lac-sim fixture-vlm; do
-  if [ -x "$root/target/release/$bin" ]; then
-    inputs+=("$root/target/release/$bin")
+  if [ -x "$root/${LAC_BIN_DIR:-target/release}/$bin" ]; then
+    inputs+=("$root/${LAC_BIN_DIR:-target/release}/$bin")
   else
-    echo "note: target/release/$bin missing; its libraries are not looked up" >&2
+    echo "note: ${LAC_BIN_DIR:-target/release}/$bin missing; its libraries are not looked up" >&2
   fi
 done
 if [ -n "${ORT_DYLIB_PATH:-}" ] && [ -f "$ORT_DYLIB_PATH" ]; then

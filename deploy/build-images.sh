@@ -8,7 +8,8 @@
 #
 # Environment: BASE_IMAGE (default lac-base:local; e.g. debian:bookworm-slim where a
 # registry is reachable), LAC_IMAGE_TAG (default local), LAC_SKIP_CARGO=1 to use the
-# binaries already in target/release, LAC_REBUILD_BASE=1 to rebuild the base image.
+# binaries already built, LAC_REBUILD_BASE=1 to rebuild the base image, LAC_PROFILE
+# (release, the default, or debug: the test build's binaries, no second compile).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -23,14 +24,21 @@ export DOCKER_BUILDKIT=${DOCKER_BUILDKIT:-0}
 
 elapsed() { echo "$(( $(date +%s) - $1 ))s"; }
 
+profile=${LAC_PROFILE:-release}
+case "$profile" in
+  release) profile_flag=(--release) ;;
+  debug) profile_flag=() ;;
+  *) echo "LAC_PROFILE must be release or debug, not $profile" >&2; exit 1 ;;
+esac
+bin_dir=target/$profile
 if [ "${LAC_SKIP_CARGO:-0}" != 1 ]; then
   started=$(date +%s)
-  cargo build --release -p lac-edge -p lac-cloud -p lac-sim -p lac-tests \
+  cargo build "${profile_flag[@]}" -p lac-edge -p lac-cloud -p lac-sim -p lac-tests \
     --bin lac-edge --bin lac-cloud --bin lac-sim --bin fixture-vlm
-  echo "cargo build: $(elapsed "$started")"
+  echo "cargo build ($profile): $(elapsed "$started")"
 fi
 for bin in lac-edge lac-cloud lac-sim fixture-vlm; do
-  [ -x "target/release/$bin" ] || { echo "target/release/$bin is missing" >&2; exit 1; }
+  [ -x "$bin_dir/$bin" ] || { echo "$bin_dir/$bin is missing" >&2; exit 1; }
 done
 
 # Files the Dockerfiles copy besides the binaries.
@@ -56,14 +64,14 @@ fi
 if [ "$base" = lac-base:local ]; then
   if [ "${LAC_REBUILD_BASE:-0}" = 1 ] || ! docker image inspect "$base" >/dev/null 2>&1; then
     started=$(date +%s)
-    deploy/build-base-image.sh "$base"
+    LAC_BIN_DIR=$bin_dir deploy/build-base-image.sh "$base"
     echo "base image: $(elapsed "$started")"
   fi
 fi
 
 for image in "${images[@]}"; do
   started=$(date +%s)
-  docker build --build-arg "BASE_IMAGE=$base" -f "deploy/Dockerfile.$image" \
+  docker build --build-arg "BASE_IMAGE=$base" --build-arg "BIN_DIR=$bin_dir" -f "deploy/Dockerfile.$image" \
     -t "lac-$image:$tag" . >/dev/null
   echo "lac-$image:$tag: $(elapsed "$started"), $(docker image inspect -f '{{.Size}}' "lac-$image:$tag" | awk '{printf "%.1f MB", $1/1e6}')"
 done
