@@ -13,6 +13,7 @@ use tracing::{debug, warn};
 
 use super::config::{EdgeConfig, EdgeConfigError};
 use super::convert::{base_pose2, costmap_message, depth_frame, keyframe_jpeg};
+use super::map_summary::summarize;
 use super::rates::RateMeter;
 use crate::control::{ControlError, CostGridRef, Mppi, RobotState};
 use crate::map::GridGeometry;
@@ -525,6 +526,8 @@ impl EdgeCore {
         self.in_flight.as_ref().map(|f| f.seq)
     }
 
+    /// The status at `now`, with a summary of the map (one pass over the grid: call it
+    /// at the status rate, not per frame).
     pub fn status(&self, now: f64) -> EdgeStatus {
         EdgeStatus {
             robot_id: self.config.robot_id.clone(),
@@ -536,8 +539,16 @@ impl EdgeCore {
             report_age_s: self.report_age(now),
             report_keyframe_seq: self.report.as_ref().map(|r| r.report.keyframe_seq),
             report_stale: self.report_stale(now),
-            counters: self.counters.clone(),
+            counters: self.counters_with_frames(),
+            map: self.map.as_ref().map(summarize),
         }
+    }
+
+    /// The counters plus `frames_processed` (frames that went through the whole pipeline).
+    fn counters_with_frames(&self) -> BTreeMap<String, u64> {
+        let mut counters = self.counters.clone();
+        counters.insert("frames_processed".into(), self.frames);
+        counters
     }
 
     pub fn active_hazards(&self, now: f64) -> ActiveHazards {

@@ -4,6 +4,7 @@
 pub mod config;
 pub mod convert;
 pub mod edge_core;
+pub mod map_summary;
 pub mod rates;
 
 pub use config::{CloudConfig, EdgeConfig, EdgeConfigError, KeyframeConfig};

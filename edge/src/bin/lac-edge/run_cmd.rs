@@ -27,6 +27,10 @@ pub struct RunArgs {
     /// Map snapshot file (replaces `snapshot.path`).
     #[arg(long)]
     pub snapshot: Option<PathBuf>,
+    /// Serve the local HTTP endpoint (`/healthz`, `/status`, `/hazards`, `/metrics`) on
+    /// this address, e.g. `127.0.0.1:9090`, or `off` (replaces the `[http]` table).
+    #[arg(long, env = "LAC_EDGE_HTTP", value_name = "LISTEN")]
+    pub http: Option<String>,
     /// Check the configuration, print it with every default filled in, and exit.
     #[arg(long)]
     pub check: bool,
@@ -39,6 +43,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         connect: args.connect,
         listen: args.listen,
         snapshot: args.snapshot,
+        http: args.http,
     });
     config.validate().with_context(|| format!("config {}", args.config.display()))?;
     if args.check {

@@ -1,6 +1,6 @@
 //! The `lac-edge run` configuration file: the edge core's `[edge]` section plus the
-//! zenoh session, wire limits, segmenter backend, goal, snapshot and publishing
-//! settings. Unknown keys anywhere are rejected, naming the key.
+//! zenoh session, wire limits, segmenter backend, goal, snapshot, publishing and local
+//! HTTP endpoint settings. Unknown keys anywhere are rejected, naming the key.
 
 use std::path::{Path, PathBuf};
 
@@ -39,6 +39,7 @@ pub struct RunConfig {
     pub limits: Limits,
     pub snapshot: SnapshotConfig,
     pub publish: PublishConfig,
+    pub http: HttpConfig,
 }
 
 impl Default for RunConfig {
@@ -54,6 +55,7 @@ impl Default for RunConfig {
             limits: Limits::default(),
             snapshot: SnapshotConfig::default(),
             publish: PublishConfig::default(),
+            http: HttpConfig::default(),
         }
     }
 }
@@ -108,6 +110,47 @@ impl Default for PublishConfig {
     }
 }
 
+/// The local HTTP endpoint (`/healthz`, `/status`, `/hazards`, `/metrics`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HttpConfig {
+    /// Serve the endpoint. Off by default, so several edges on one host do not clash
+    /// on the port; `--http LISTEN` (or `LAC_EDGE_HTTP`) turns it on.
+    pub enabled: bool,
+    /// Socket address to listen on, e.g. `127.0.0.1:9090` (loopback) or `0.0.0.0:9090`.
+    pub listen: String,
+    /// `/healthz` answers 503 once the core loop has not ticked for this long (s).
+    pub unhealthy_after_s: f64,
+}
+
+impl Default for HttpConfig {
+    fn default() -> Self {
+        Self { enabled: false, listen: "127.0.0.1:9090".into(), unhealthy_after_s: 5.0 }
+    }
+}
+
+impl HttpConfig {
+    /// The listen address, parsed.
+    pub fn listen_addr(&self) -> anyhow::Result<std::net::SocketAddr> {
+        self.listen.parse().map_err(|e| {
+            anyhow!(
+                "`http.listen`: {:?} is not a socket address like 127.0.0.1:9090 ({e})",
+                self.listen
+            )
+        })
+    }
+
+    /// Applies `--http`: `off` disables the endpoint, anything else enables it there.
+    fn apply(&mut self, value: &str) {
+        if value.eq_ignore_ascii_case("off") {
+            self.enabled = false;
+        } else {
+            self.enabled = true;
+            self.listen = value.to_string();
+        }
+    }
+}
+
 /// Command-line values that replace the file's.
 #[derive(Debug, Clone, Default)]
 pub struct Overrides {
@@ -115,6 +158,8 @@ pub struct Overrides {
     pub connect: Vec<String>,
     pub listen: Vec<String>,
     pub snapshot: Option<PathBuf>,
+    /// `--http LISTEN` / `LAC_EDGE_HTTP`: `off`, or the address to serve HTTP on.
+    pub http: Option<String>,
 }
 
 impl RunConfig {
@@ -152,6 +197,9 @@ impl RunConfig {
         if let Some(path) = overrides.snapshot {
             self.snapshot.path = Some(path);
         }
+        if let Some(http) = overrides.http {
+            self.http.apply(&http);
+        }
     }
 
     /// Checks every value; the error names the key.
@@ -182,6 +230,10 @@ impl RunConfig {
         if self.snapshot.path.as_ref().is_some_and(|p| p.as_os_str().is_empty()) {
             bail!("`snapshot.path` is empty");
         }
+        if self.http.enabled {
+            self.http.listen_addr()?;
+        }
+        positive("http.unhealthy_after_s", self.http.unhealthy_after_s)?;
         Ok(())
     }
 
@@ -274,6 +326,7 @@ mod tests {
             ("[limits]\nmax_payload = 5", "max_payload"),
             ("[snapshot]\npth = \"x\"", "pth"),
             ("[publish]\nstatus_hz = 2", "status_hz"),
+            ("[http]\nport = 9090", "port"),
             ("goal = { x = 1.0, y = 2.0, z = 0.0 }", "z"),
         ] {
             let err = format!("{:#}", RunConfig::parse(text).unwrap_err());
@@ -296,6 +349,8 @@ mod tests {
         assert!(bad("[snapshot]\ninterval_s = -1").contains("snapshot.interval_s"));
         assert!(bad("[publish]\nstatus_interval_s = 0").contains("status_interval_s"));
         assert!(bad("goal = { x = nan, y = 0 }").contains("goal"));
+        assert!(bad("[http]\nenabled = true\nlisten = \"localhost\"").contains("http.listen"));
+        assert!(bad("[http]\nunhealthy_after_s = 0").contains("http.unhealthy_after_s"));
     }
 
     #[test]
@@ -306,11 +361,31 @@ mod tests {
             connect: vec!["tcp/127.0.0.1:9".into()],
             listen: vec![],
             snapshot: Some("m.snap".into()),
+            http: Some("127.0.0.1:9191".into()),
         });
         assert_eq!(config.edge.robot_id, "r7");
         assert_eq!(config.zenoh.connect, ["tcp/127.0.0.1:9"]);
         assert!(config.zenoh.listen.is_empty());
         assert_eq!(config.snapshot.path.as_deref(), Some(Path::new("m.snap")));
+        assert!(config.http.enabled);
+        assert_eq!(config.http.listen_addr().unwrap(), "127.0.0.1:9191".parse().unwrap());
+        config.validate().unwrap();
+    }
+
+    #[test]
+    fn the_http_table_parses_and_off_disables_it() {
+        let mut config = RunConfig::parse(
+            "[http]\nenabled = true\nlisten = \"0.0.0.0:9100\"\nunhealthy_after_s = 2.5",
+        )
+        .unwrap();
+        config.validate().unwrap();
+        assert!(config.http.enabled);
+        assert_eq!(config.http.listen, "0.0.0.0:9100");
+        assert_eq!(config.http.unhealthy_after_s, 2.5);
+        config.apply(Overrides { http: Some("off".into()), ..Default::default() });
+        assert!(!config.http.enabled);
+        assert_eq!(RunConfig::default().http.listen, "127.0.0.1:9090");
+        assert!(!RunConfig::default().http.enabled);
     }
 
     #[test]

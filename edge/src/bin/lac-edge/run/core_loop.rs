@@ -18,6 +18,7 @@ use super::cloud_query::QueryLauncher;
 use super::events::{Arrived, Event, QueryOutcome};
 use super::latest::LatestSlot;
 use super::snapshots::{SnapshotWriter, WriteResult};
+use super::status_feed::{Published, StatusFeed};
 use super::warn_limit::WarnLimiter;
 
 /// The publishers the core loop writes to.
@@ -108,6 +109,7 @@ pub struct CoreLoop {
     shell_ms: BTreeMap<String, f64>,
     window: Window,
     warn_limit: WarnLimiter,
+    feed: StatusFeed,
 }
 
 /// Everything [`CoreLoop::new`] needs.
@@ -121,6 +123,8 @@ pub struct CoreLoopParts {
     pub queries: QueryLauncher,
     pub snapshots: Option<SnapshotWriter>,
     pub periods: Periods,
+    /// Where each status publish is also left for the HTTP endpoint.
+    pub feed: StatusFeed,
 }
 
 fn ms(d: Duration) -> f64 {
@@ -149,12 +153,14 @@ impl CoreLoop {
             shell_ms: BTreeMap::new(),
             window: Window::default(),
             warn_limit: WarnLimiter::new(Duration::from_secs(1)),
+            feed: parts.feed,
         }
     }
 
     /// Runs until a shutdown event; then writes the final snapshot and status.
     pub fn run(mut self) {
         loop {
+            self.feed.beat();
             self.run_timers(Instant::now());
             let wait = self.next_deadline().saturating_duration_since(Instant::now());
             match self.events.recv_timeout(wait) {
@@ -191,6 +197,7 @@ impl CoreLoop {
     fn handle(&mut self, event: Event) {
         match event {
             Event::FrameReady => self.on_frame_ready(),
+            Event::PayloadOversized { bytes } => self.on_oversized(bytes),
             Event::Query { seq, outcome } => self.on_query(seq, outcome),
             Event::Goal(bytes) => self.on_goal(&bytes),
             Event::CloudToken { key, alive } => self.on_cloud_token(key, alive),
@@ -203,6 +210,17 @@ impl CoreLoop {
         self.core.count_rejected(counter);
         if let Some(suppressed) = self.warn_limit.allow(counter, Instant::now()) {
             warn!(counter, bytes, suppressed, error = reason, "rgbd payload rejected");
+        }
+    }
+
+    /// An rgbd payload over `limits.max_payload_bytes`, turned away by the subscriber
+    /// before it reached the frame slot.
+    fn on_oversized(&mut self, bytes: usize) {
+        self.core.count_rejected("payloads_oversized");
+        self.core.count_rejected("frames_rejected");
+        let limit = self.limits.max_payload_bytes;
+        if let Some(suppressed) = self.warn_limit.allow("payloads_oversized", Instant::now()) {
+            warn!(bytes, limit, suppressed, "rgbd payload rejected: larger than the payload limit");
         }
     }
 
@@ -391,13 +409,32 @@ impl CoreLoop {
         let now = self.clock.now();
         let mut status = self.core.status(now);
         status.stage_ms.extend(self.shell_ms.iter().map(|(k, v)| (k.clone(), *v)));
-        match status.to_json() {
-            Ok(bytes) => self.put(Topic::Status, bytes),
-            Err(e) => warn!(error = %e, "cannot encode the status"),
-        }
-        match self.core.active_hazards(now).to_json() {
-            Ok(bytes) => self.put(Topic::Hazards, bytes),
-            Err(e) => warn!(error = %e, "cannot encode the hazards"),
+        let status_json = match status.to_json() {
+            Ok(bytes) => {
+                self.put(Topic::Status, bytes.clone());
+                Some(bytes)
+            }
+            Err(e) => {
+                warn!(error = %e, "cannot encode the status");
+                None
+            }
+        };
+        let hazards_json = match self.core.active_hazards(now).to_json() {
+            Ok(bytes) => {
+                self.put(Topic::Hazards, bytes.clone());
+                Some(bytes)
+            }
+            Err(e) => {
+                warn!(error = %e, "cannot encode the hazards");
+                None
+            }
+        };
+        if let (Some(status_json), Some(hazards_json)) = (status_json, hazards_json) {
+            self.feed.publish(Published {
+                status,
+                status_json: status_json.into(),
+                hazards_json: hazards_json.into(),
+            });
         }
     }
 
@@ -444,6 +481,7 @@ impl CoreLoop {
             }
         }
         self.publish_status();
+        self.feed.stop();
         let Outputs { cmd_vel, costmap, hazards, status } = self.outputs;
         for publisher in [cmd_vel, costmap, hazards, status] {
             if let Err(e) = publisher.undeclare().wait() {

@@ -1,4 +1,4 @@
-//! What reaches the core loop: frame wake-ups, keyframe query outcomes, goals, cloud
+//! What reaches the core loop: frame wake-ups, oversized-payload notices, keyframe query outcomes, goals, cloud
 //! liveliness changes, snapshot results and the shutdown request.
 
 use std::time::Instant;
@@ -32,6 +32,8 @@ pub enum QueryOutcome {
 pub enum Event {
     /// A frame is waiting in the latest-frame slot.
     FrameReady,
+    /// An rgbd payload of `bytes` bytes, over the payload limit, was turned away.
+    PayloadOversized { bytes: usize },
     /// The query for keyframe `seq` ended.
     Query { seq: u64, outcome: QueryOutcome },
     /// A goal payload (JSON) arrived.

@@ -1,7 +1,7 @@
 //! The zenoh/tokio shell around the edge core: opens the session, declares the
-//! liveliness token, publishers and subscribers, starts the core loop on its own thread,
-//! and on SIGINT/SIGTERM stops the inputs, lets the loop write its final snapshot, then
-//! undeclares everything and closes the session.
+//! liveliness token, publishers and subscribers, starts the optional HTTP endpoint and
+//! the core loop on its own thread, and on SIGINT/SIGTERM stops the inputs, lets the loop
+//! write its final snapshot, then undeclares everything and closes the session.
 
 use std::sync::Arc;
 use std::sync::mpsc;
@@ -18,9 +18,11 @@ use super::cloud_query::QueryLauncher;
 use super::config::RunConfig;
 use super::core_loop::{CoreLoop, CoreLoopParts, Outputs, Periods};
 use super::events::{Arrived, Event};
+use super::http::HttpServer;
 use super::latest::LatestSlot;
 use super::segmenter;
 use super::snapshots::{self, Restore, SnapshotWriter};
+use super::status_feed::StatusFeed;
 
 /// How long shutdown waits for the core loop (final snapshot included).
 const SHUTDOWN_WAIT: Duration = Duration::from_secs(30);
@@ -124,6 +126,14 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
         timeout: Duration::from_secs_f64(config.edge.cloud.query_timeout_s),
         events: events_tx.clone(),
     };
+    let feed = StatusFeed::new();
+    let http = if config.http.enabled {
+        let listen = config.http.listen_addr()?;
+        let after = Duration::from_secs_f64(config.http.unhealthy_after_s);
+        Some(HttpServer::start(listen, feed.reader(), after).await?)
+    } else {
+        None
+    };
     let summary = config.publish.summary_interval_s;
     let core_loop = CoreLoop::new(CoreLoopParts {
         core,
@@ -139,6 +149,7 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
             snapshot: Duration::from_secs_f64(config.snapshot.interval_s),
             summary: (summary > 0.0).then(|| Duration::from_secs_f64(summary)),
         },
+        feed,
     });
     let (done_tx, mut done_rx) = tokio::sync::oneshot::channel::<()>();
     let core_thread = std::thread::Builder::new()
@@ -152,9 +163,16 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
     // Inputs, declared once the loop is ready for them.
     let rgbd = {
         let (frames, tx) = (frames.clone(), events_tx.clone());
+        let max_payload = config.limits.max_payload_bytes;
         session
             .declare_subscriber(keys.rgbd(&id))
             .callback(move |sample| {
+                // Oversized payloads never take the frame slot from a good frame.
+                let bytes = sample.payload().len();
+                if bytes > max_payload {
+                    let _ = tx.send(Event::PayloadOversized { bytes });
+                    return;
+                }
                 let arrived = Arrived { payload: sample.payload().clone(), at: Instant::now() };
                 if frames.offer(arrived) {
                     let _ = tx.send(Event::FrameReady);
@@ -225,6 +243,9 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
         error!("the core loop did not stop in time");
         false
     };
+    if let Some(http) = http {
+        http.stop().await;
+    }
     if let Err(e) = token.undeclare().await {
         warn!(error = %e, "cannot undeclare the liveliness token");
     }
