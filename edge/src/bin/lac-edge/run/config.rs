@@ -125,7 +125,7 @@ pub struct HttpConfig {
 
 impl Default for HttpConfig {
     fn default() -> Self {
-        Self { enabled: false, listen: "127.0.0.1:9090".into(), unhealthy_after_s: 5.0 }
+        Self { enabled: false, listen: "127.0.0.1:9090".into(), unhealthy_after_s: 30.0 }
     }
 }
 
