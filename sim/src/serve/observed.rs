@@ -181,8 +181,9 @@ mod tests {
             obs.costmap_arrived(t);
         }
         assert_eq!(obs.counts(3.0, 2.0).costmaps_received, 4);
-        // 2.0 is not after 3.0 - 2.0; 2.5 and 3.0 are.
-        assert!((obs.costmap_rate(3.0, 2.0) - 1.0).abs() < 1e-12);
+        // Over (2, 3]: 2.5 and 3.0; over (1, 3]: all three kept.
+        assert!((obs.costmap_rate(3.0, 1.0) - 2.0).abs() < 1e-12);
+        assert!((obs.costmap_rate(3.0, 2.0) - 1.5).abs() < 1e-12);
         let w = obs.costmaps_between(2.0, Some(2.9));
         assert_eq!(w.arrivals_s, vec![2.5]);
         assert_eq!(w.oldest_kept_s, Some(2.0));

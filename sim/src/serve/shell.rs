@@ -231,7 +231,7 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
     let mut failure = None;
     tokio::select! {
         signal = signals.next() => info!(signal, "shutting down"),
-        _ = &mut finish_rx => info!("run finished; shutting down (--exit-on-finish)"),
+        Ok(()) = &mut finish_rx => info!("run finished; shutting down (--exit-on-finish)"),
         result = &mut http_task => {
             let reason = match result {
                 Ok(Ok(())) => "the HTTP server stopped".to_string(),
