@@ -157,8 +157,9 @@ impl Metrics {
         self.repairs.get_or_create(&StageLabels { stage: stage.into() }).inc();
     }
 
-    pub fn rejected(&self, cause: &str) {
-        self.rejected_queries.get_or_create(&ReasonLabels { reason: cause.into() }).inc();
+    /// Counts a rejected keyframe query; returns how many of this cause there were so far.
+    pub fn rejected(&self, cause: &str) -> u64 {
+        self.rejected_queries.get_or_create(&ReasonLabels { reason: cause.into() }).inc() + 1
     }
 
     /// The Prometheus text exposition of every metric.

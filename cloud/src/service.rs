@@ -154,8 +154,14 @@ fn error_json(kind: &str, message: &str) -> Vec<u8> {
 }
 
 async fn reject(query: &zenoh::query::Query, ctx: &QueryContext, kind: &str, message: String) {
-    ctx.metrics.rejected(kind);
-    tracing::debug!(key = %query.key_expr(), kind, %message, "rejected keyframe query");
+    let count = ctx.metrics.rejected(kind);
+    // Every rejection is counted; the log gets the 1st, 2nd, 4th, 8th ... of each cause,
+    // so a flood of bad input cannot flood the log.
+    if count.is_power_of_two() {
+        tracing::warn!(key = %query.key_expr(), kind, %message, count, "rejected keyframe query");
+    } else {
+        tracing::debug!(key = %query.key_expr(), kind, %message, count, "rejected keyframe query");
+    }
     if let Err(e) = query.reply_err(error_json(kind, &message)).await {
         tracing::debug!(error = %e, "cannot send error reply");
     }
@@ -317,7 +323,9 @@ impl RunningCloud {
                     Ok(map) if map.robot_id == from.as_str() => {
                         f.costmap_received(map, now_unix_ms())
                     }
-                    Ok(_) => m.rejected("costmap_robot_mismatch"),
+                    Ok(_) => {
+                        m.rejected("costmap_robot_mismatch");
+                    }
                     Err(e) => {
                         m.rejected("costmap_invalid");
                         tracing::debug!(error = %e, "invalid cost map");
@@ -339,7 +347,9 @@ impl RunningCloud {
                     Ok(status) if status.robot_id == from.as_str() => {
                         f.status_received(status, now_unix_ms())
                     }
-                    _ => m.rejected("status_invalid"),
+                    _ => {
+                        m.rejected("status_invalid");
+                    }
                 }
             })
             .background()

@@ -55,6 +55,12 @@ def docker(*args: str, check: bool = True) -> str:
     return done.stdout.strip()
 
 
+def container_logs(cid: str) -> str:
+    """Everything a container wrote, stdout and stderr."""
+    done = subprocess.run(["docker", "logs", cid], text=True, capture_output=True)
+    return done.stdout + done.stderr
+
+
 def container(service: str) -> str:
     cid = compose("ps", "-q", service, capture=True).strip()
     if not cid:
@@ -126,8 +132,12 @@ class Stack:
     def __enter__(self):
         compose("down", "-v", "--remove-orphans", check=False, capture=True)
         log("stack up")
-        compose("up", "-d", "--no-build")
-        wait_for("edge, cloud and sim to answer", self.healthy, timeout=120, every=0.5)
+        try:
+            compose("up", "-d", "--no-build")
+            wait_for("edge, cloud and sim to answer", self.healthy, timeout=120, every=0.5)
+        except BaseException:
+            self.__exit__(*sys.exc_info())
+            raise
         return self
 
     @staticmethod
@@ -167,10 +177,12 @@ def wait_first_report(timeout: float = 60) -> dict:
 def test_nominal() -> dict:
     with Stack():
         overheads = []
+        hazard_cells = [0]
 
         def finished():
             status = sim_status()
             edge = edge_status() or {}
+            hazard_cells[0] = max(hazard_cells[0], (edge.get("map") or {}).get("hazard_cells", 0))
             overhead = edge.get("stage_ms", {}).get("keyframe_overhead")
             if overhead is not None and (not overheads or overheads[-1] != overhead):
                 overheads.append(overhead)
@@ -187,14 +199,15 @@ def test_nominal() -> dict:
             "frames_published": status["frames_published"],
             "costmaps_received": status["costmaps_received"],
             "cloud_reports": len(records),
+            "max_hazard_cells": hazard_cells[0],
             "keyframe_overhead_ms_samples": len(overheads),
             "keyframe_overhead_ms_median": statistics.median(overheads) if overheads else None,
         }
         log(f"nominal: {json.dumps(figures)}")
         if not status["goal_reached"] or status["collisions"]:
             raise Failed(f"the robot did not reach the goal cleanly: {figures}")
-        if not status["events"]:
-            raise Failed("the door never swung: the run did not exercise the hazard")
+        if hazard_cells[0] == 0:
+            raise Failed(f"the door never entered the edge's map as a hazard: {figures}")
         if not records:
             raise Failed("the cloud recorded no report")
         return figures
@@ -293,7 +306,7 @@ def test_edge_restart() -> dict:
     with Stack():
         wait_for(
             "hazard cells in the edge's map",
-            lambda: (m := map_summary(edge_status())) and m.get("hazard_cells", {}).get("total", 0) > 0,
+            lambda: (m := map_summary(edge_status())) and m.get("hazard_cells", 0) >= 5,
             timeout=90,
             every=0.5,
         )
@@ -311,7 +324,7 @@ def test_edge_restart() -> dict:
         docker("restart", "--time", "15", edge)
         wait_for("the edge to answer again", lambda: get_text(f"{EDGE}/healthz"), timeout=60)
         after = wait_for("the restarted edge's map summary", lambda: map_summary(edge_status()), timeout=30)
-        restored = docker("logs", edge, check=False)
+        restored = container_logs(edge)
         post(f"{SIM}/resume")
         cmd_before = sim_status()["cmd_received"]
         wait_for("velocity commands from the restarted edge", lambda: sim_status()["cmd_received"] > cmd_before, timeout=30)
@@ -320,7 +333,7 @@ def test_edge_restart() -> dict:
             "hazard_cells_after": after["hazard_cells"],
             "hazard_digest_before": before["hazard_digest"],
             "hazard_digest_after": after["hazard_digest"],
-            "snapshot_logged": "snapshot" in restored,
+            "snapshot_restore_logged": "restored" in restored,
         }
         log(f"edge restart: {json.dumps(figures)}")
         if before["hazard_digest"] != after["hazard_digest"] or before["hazard_cells"] != after["hazard_cells"]:
@@ -341,7 +354,8 @@ def test_bad_input() -> dict:
         wait_first_report()
         counters_before = (edge_status() or {}).get("counters", {})
         rejected_before = cloud_rejected(get_text(f"{CLOUD}/metrics") or "")
-        costmaps_before = sim_status()["costmaps_received"]
+        sim_before = sim_status()
+        costmaps_before = sim_before["costmaps_received"]
         done = subprocess.run(
             [str(WIRE_ABUSE), "--connect", EDGE_ZENOH, "--connect", CLOUD_ZENOH, "--robot-id", ROBOT,
              "--count", "30", "--oversized-count", "2"],
@@ -360,27 +374,32 @@ def test_bad_input() -> dict:
         wait_for("cost maps after the bad input", lambda: sim_status()["costmaps_received"] > costmaps_before + 10, timeout=30)
         restarts = {s: int(docker("inspect", "-f", "{{.RestartCount}}", container(s))) for s in ("edge", "cloud")}
         running = {s: docker("inspect", "-f", "{{.State.Running}}", container(s)) == "true" for s in ("edge", "cloud")}
-        edge_log = docker("logs", container("edge"), check=False) + subprocess.run(
-            ["docker", "logs", container("edge")], text=True, capture_output=True).stderr
-        cloud_log = subprocess.run(["docker", "logs", container("cloud")], text=True, capture_output=True)
-        cloud_log = cloud_log.stdout + cloud_log.stderr
+        edge_log = container_logs(container("edge"))
+        cloud_log = container_logs(container("cloud"))
+        sim = sim_status()
         figures = {
             "sent": sent,
             "edge_counters_gained": {k: v for k, v in gained.items() if v},
             "cloud_rejected_queries": rejected,
+            "sim_cmd_rejected": sim["cmd_rejected"] - sim_before["cmd_rejected"],
             "running": running,
             "restarts": restarts,
             "edge_logged_rejections": sum("rejected" in l or "oversized" in l for l in edge_log.splitlines()),
-            "cloud_logged_rejections": sum("reject" in l for l in cloud_log.splitlines()),
+            "cloud_logged_rejections": sum("rejected keyframe query" in l for l in cloud_log.splitlines()),
         }
         log(f"bad input: {json.dumps(figures)}")
-        frames_counted = gained.get("frames_rejected", 0) + gained.get("payloads_oversized", 0)
+        # Oversized payloads count in frames_rejected too; a bad frame replaced in the
+        # latest-frame slot by a newer one before decoding counts as dropped.
+        frames_counted = gained.get("frames_rejected", 0) + gained.get("frames_dropped", 0)
         if not all(running.values()) or any(restarts.values()):
             raise Failed(f"a process went down under bad input: {figures}")
-        if frames_counted < sent["rgbd_corrupted"] + sent["rgbd_oversized"]:
+        if (frames_counted < sent["rgbd_corrupted"] + sent["rgbd_oversized"]
+                or gained.get("payloads_oversized", 0) < sent["rgbd_oversized"]):
             raise Failed(f"the edge did not count every bad frame: {figures}")
         if rejected < sent["reason_corrupted"] + sent["reason_oversized"]:
             raise Failed(f"the cloud did not count every bad query: {figures}")
+        if figures["sim_cmd_rejected"] < sent["cmd_vel_corrupted"]:
+            raise Failed(f"the simulator did not count every bad command: {figures}")
         if not figures["edge_logged_rejections"] or not figures["cloud_logged_rejections"]:
             raise Failed(f"rejections were not logged: {figures}")
         return figures

@@ -107,7 +107,12 @@ async fn main() -> anyhow::Result<()> {
 }
 
 async fn put(session: &zenoh::Session, key: &str, payload: Vec<u8>) -> anyhow::Result<()> {
-    session.put(key, payload).await.map_err(|e| anyhow::anyhow!("put on {key}: {e}"))?;
+    // Blocking congestion control: large payloads are delivered, not dropped at the queue.
+    session
+        .put(key, payload)
+        .congestion_control(zenoh::qos::CongestionControl::Block)
+        .await
+        .map_err(|e| anyhow::anyhow!("put on {key}: {e}"))?;
     // Spread the burst a little, as a misbehaving process would, not a flood.
     tokio::time::sleep(Duration::from_millis(20)).await;
     Ok(())

@@ -30,9 +30,11 @@ impl QueryLauncher {
             (self.session.clone(), self.key.clone(), self.timeout, self.events.clone());
         let seq = keyframe.seq;
         self.runtime.spawn(async move {
+            let sent = Instant::now();
             let outcome = ask(&session, &key, payload, timeout).await;
-            debug!(seq, ?outcome, "keyframe query ended");
-            let _ = events.send(Event::Query { seq, outcome });
+            let round_trip = sent.elapsed();
+            debug!(seq, ?outcome, ?round_trip, "keyframe query ended");
+            let _ = events.send(Event::Query { seq, outcome, round_trip });
         });
         Ok(bytes)
     }

@@ -198,7 +198,7 @@ impl CoreLoop {
         match event {
             Event::FrameReady => self.on_frame_ready(),
             Event::PayloadOversized { bytes } => self.on_oversized(bytes),
-            Event::Query { seq, outcome } => self.on_query(seq, outcome),
+            Event::Query { seq, outcome, round_trip } => self.on_query(seq, outcome, round_trip),
             Event::Goal(bytes) => self.on_goal(&bytes),
             Event::CloudToken { key, alive } => self.on_cloud_token(key, alive),
             Event::SnapshotWritten(result) => self.on_snapshot_written(result),
@@ -308,12 +308,17 @@ impl CoreLoop {
         }
     }
 
-    fn on_query(&mut self, seq: u64, outcome: QueryOutcome) {
+    fn on_query(&mut self, seq: u64, outcome: QueryOutcome, round_trip: Duration) {
         let now = self.clock.now();
         let pending = self.core.query_in_flight() == Some(seq);
         match outcome {
             QueryOutcome::Reply(bytes) => match HazardReport::from_json(&bytes) {
                 Ok(report) => {
+                    // Round trip edge -> cloud -> edge, and what of it was not the VLM.
+                    let vlm_ms: f64 = report.latency_ms.values().sum();
+                    let rtt_ms = ms(round_trip);
+                    self.shell_ms.insert("keyframe_rtt".into(), rtt_ms);
+                    self.shell_ms.insert("keyframe_overhead".into(), (rtt_ms - vlm_ms).max(0.0));
                     let hazards = report.labels();
                     let answered = report.keyframe_seq;
                     match self.core.on_report(report, now) {

@@ -1,7 +1,7 @@
 //! What reaches the core loop: frame wake-ups, oversized-payload notices, keyframe query outcomes, goals, cloud
 //! liveliness changes, snapshot results and the shutdown request.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use zenoh::bytes::ZBytes;
 
@@ -34,8 +34,8 @@ pub enum Event {
     FrameReady,
     /// An rgbd payload of `bytes` bytes, over the payload limit, was turned away.
     PayloadOversized { bytes: usize },
-    /// The query for keyframe `seq` ended.
-    Query { seq: u64, outcome: QueryOutcome },
+    /// The query for keyframe `seq` ended, `round_trip` after it was sent.
+    Query { seq: u64, outcome: QueryOutcome, round_trip: Duration },
     /// A goal payload (JSON) arrived.
     Goal(Vec<u8>),
     /// A cloud liveliness token appeared (`alive`) or went away.
