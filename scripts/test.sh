@@ -34,7 +34,14 @@ read -r total_passed total_failed <<<"$passed"
 
 if [ -x tests/compose/run.sh ]; then
   step "compose fault-injection tests"
-  tests/compose/run.sh || status=1
+  tests/compose/run.sh 2>&1 | tee "$ROOT/target/compose-output.txt"
+  [ "${PIPESTATUS[0]}" = 0 ] || status=1
+  # The compose line (`compose: N passed, M failed`) joins the totals; a skip adds none.
+  if compose=$(grep -Eo '^compose: [0-9]+ passed, [0-9]+ failed' "$ROOT/target/compose-output.txt"); then
+    read -r compose_passed compose_failed <<<"$(awk '{print $2, $4}' <<<"$compose")"
+    total_passed=$((total_passed + compose_passed))
+    total_failed=$((total_failed + compose_failed))
+  fi
 fi
 
 echo
