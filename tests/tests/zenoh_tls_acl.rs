@@ -76,6 +76,7 @@ fn client_settings(certs: &Path, port: u16, cert_name: Option<&str>) -> ZenohSet
     if cert_name.is_none() {
         settings.extra.remove("transport/link/tls/connect_private_key");
         settings.extra.remove("transport/link/tls/connect_certificate");
+        settings.extra.remove("transport/link/tls/enable_mtls");
     }
     settings
 }
@@ -147,6 +148,12 @@ fn the_lac_toml_examples_equal_the_zenoh_json5_examples() {
         acl.get_json("access_control").unwrap()
     );
     assert!(acl.get_json("access_control/enabled").unwrap().contains("true"));
+    // The edge sends its certificate only with mTLS enabled on its side too.
+    let edge = client_settings(certs, 7447, Some("lac-edge")).to_config().unwrap();
+    for key in ["root_ca_certificate", "enable_mtls", "verify_name_on_connect"] {
+        let key = format!("transport/link/tls/{key}");
+        assert_eq!(edge.get_json(&key).unwrap(), tls.get_json(&key).unwrap(), "{key}");
+    }
     let zenohd = zenoh::Config::from_file(deploy_zenoh().join("../zenohd.json5")).unwrap();
     assert_eq!(zenohd.get_json("mode").unwrap(), "\"router\"");
 }
