@@ -17,7 +17,7 @@ pub const RAY_END: u8 = 1;
 pub const OBSTACLE_HIT: u8 = 2;
 
 /// One sampled pixel that landed in the grid and matters to some layer.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PixelPoint {
     pub cell: u32,
     pub flags: u8,
@@ -125,7 +125,12 @@ impl PixelPass<'_> {
                 };
                 if flags != 0 || hazard != 0 {
                     let cell = (py as usize * self.grid_width + px as usize) as u32;
-                    out.points.push(PixelPoint { cell, flags, hazard });
+                    let point = PixelPoint { cell, flags, hazard };
+                    // Neighbouring pixels mostly land in the same cell; a repeat of the
+                    // previous point changes nothing in the merge, so it is not kept.
+                    if out.points.last() != Some(&point) {
+                        out.points.push(point);
+                    }
                 }
             }
         }
