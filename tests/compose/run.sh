@@ -22,11 +22,15 @@ if ! command -v docker-compose >/dev/null 2>&1; then
 fi
 
 profile=${LAC_PROFILE:-debug}
-flag=()
-[ "$profile" = release ] && flag=(--release)
 started=$(date +%s)
-cargo build "${flag[@]}" --locked -p lac-edge -p lac-cloud -p lac-sim -p lac-tests \
-  --bin lac-edge --bin lac-cloud --bin lac-sim --bin fixture-vlm --bin wire-abuse
+if [ "$profile" = release ]; then
+  cargo build --release --locked -p lac-edge -p lac-cloud -p lac-sim -p lac-tests \
+    --bin lac-edge --bin lac-cloud --bin lac-sim --bin fixture-vlm --bin wire-abuse
+else
+  # The binaries `cargo test --workspace` builds, with its feature set: after the test
+  # run this compiles nothing.
+  cargo test --workspace --locked --no-run
+fi
 echo "compose: binaries ($profile) in $(( $(date +%s) - started ))s"
 
 LAC_PROFILE=$profile LAC_SKIP_CARGO=1 LAC_REBUILD_BASE=1 deploy/build-images.sh
