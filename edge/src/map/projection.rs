@@ -297,12 +297,12 @@ impl Projector {
             intrinsics: intr,
             masks,
         };
+        // The frame has at least one row (validated), so there is at least one band.
         let rows = h.div_ceil(stride);
-        let chunk_count =
+        let n =
             if rows * w.div_ceil(stride) < PARALLEL_MIN_PIXELS { 1 } else { ROW_CHUNKS.min(rows) };
-        self.chunks.resize_with(chunk_count.max(1), RowChunk::default);
-        let chunks = &mut self.chunks[..chunk_count.max(1)];
-        let n = chunks.len();
+        self.chunks.resize_with(n, RowChunk::default);
+        let chunks = &mut self.chunks[..n];
         let range = |j: usize| (j * rows / n * stride)..((j + 1) * rows / n * stride).min(h);
         if n == 1 {
             pass.run(range(0), &mut chunks[0]);
