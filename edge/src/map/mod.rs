@@ -14,6 +14,7 @@ pub mod inflation;
 pub mod obstacle;
 pub mod prior;
 pub mod projection;
+mod projection_bands;
 mod projection_pass;
 pub mod propagate;
 pub mod snapshot;

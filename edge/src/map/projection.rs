@@ -3,14 +3,12 @@
 //! hits, ray endpoints for clearing, hazard cells), reusing its buffers between frames.
 
 use nalgebra::Isometry3;
-use rayon::prelude::*;
 
 use super::config::ProjectionConfig;
 use super::error::MapError;
 use super::grid::GridGeometry;
-use super::projection_pass::{
-    OBSTACLE_HIT, PARALLEL_MIN_PIXELS, PixelPass, RAY_END, ROW_CHUNKS, RowChunk,
-};
+use super::projection_bands::Bands;
+use super::projection_pass::{OBSTACLE_HIT, PixelPass, RAY_END};
 
 /// Largest accepted depth image side, in pixels.
 pub const MAX_IMAGE_SIDE: usize = 8192;
@@ -205,8 +203,10 @@ pub struct Projector {
     hazard_slot: Vec<u32>,
     stamp_hazard: Vec<u32>,
     frame: u32,
-    /// Per-row-chunk results of the pixel pass, reused between frames.
-    chunks: Vec<RowChunk>,
+    /// Per-band results of the pixel pass, reused between frames.
+    bands: Bands,
+    /// Zeros as wide as the image: the hazard row of frames without masks.
+    no_hazard_row: Vec<u8>,
 }
 
 fn rank(a: Anxiety) -> u8 {
@@ -273,6 +273,7 @@ impl Projector {
         self.col_ray.clear();
         self.col_ray.extend((0..w).map(|u| (u as f64 - intr.cx) / intr.fx));
 
+        self.no_hazard_row.resize(w, 0);
         let stride = config.pixel_stride.max(1);
         let (gw, gh) = (grid.width as f64, grid.height as f64);
         let pass = PixelPass {
@@ -296,42 +297,32 @@ impl Projector {
             origin,
             intrinsics: intr,
             masks,
+            no_hazard_row: &self.no_hazard_row,
         };
-        // The frame has at least one row (validated), so there is at least one band.
-        let rows = h.div_ceil(stride);
-        let n =
-            if rows * w.div_ceil(stride) < PARALLEL_MIN_PIXELS { 1 } else { ROW_CHUNKS.min(rows) };
-        self.chunks.resize_with(n, RowChunk::default);
-        let chunks = &mut self.chunks[..n];
-        let range = |j: usize| (j * rows / n * stride)..((j + 1) * rows / n * stride).min(h);
-        if n == 1 {
-            pass.run(range(0), &mut chunks[0]);
-        } else {
-            chunks.par_iter_mut().enumerate().for_each(|(j, chunk)| pass.run(range(j), chunk));
-        }
+        let bands = self.bands.project(&pass);
 
         // Merge in row-major order, so the result does not depend on how rows were split.
-        for chunk in chunks.iter() {
+        for chunk in bands {
             out.valid_pixels += chunk.valid;
             out.dropped_edge_pixels += chunk.dropped_edge;
             out.out_of_grid_points += chunk.out_of_grid;
             for p in &chunk.points {
-                let cell = p.cell as usize;
-                if p.flags & RAY_END != 0 && self.stamp_end[cell] != stamp {
+                let (cell, flags, hazard_id) = (p.cell() as usize, p.flags(), p.hazard());
+                if flags & RAY_END != 0 && self.stamp_end[cell] != stamp {
                     self.stamp_end[cell] = stamp;
-                    out.ray_ends.push(p.cell);
+                    out.ray_ends.push(p.cell());
                 }
-                if p.flags & OBSTACLE_HIT != 0 && self.stamp_hit[cell] != stamp {
+                if flags & OBSTACLE_HIT != 0 && self.stamp_hit[cell] != stamp {
                     self.stamp_hit[cell] = stamp;
-                    out.obstacle_hits.push(p.cell);
+                    out.obstacle_hits.push(p.cell());
                 }
-                if let (true, Some(m)) = (p.hazard != 0, masks) {
-                    let hazard = m.hazards[usize::from(p.hazard) - 1];
+                if let (true, Some(m)) = (hazard_id != 0, masks) {
+                    let hazard = m.hazards[usize::from(hazard_id) - 1];
                     if self.stamp_hazard[cell] != stamp {
                         self.stamp_hazard[cell] = stamp;
                         self.hazard_slot[cell] = out.hazard_hits.len() as u32;
                         out.hazard_hits.push(HazardHit {
-                            cell: p.cell,
+                            cell: p.cell(),
                             label_id: hazard.label_id,
                             anxiety: hazard.anxiety,
                         });
