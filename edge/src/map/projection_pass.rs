@@ -145,18 +145,36 @@ impl PixelPass<'_> {
         out.row_points = row_points;
     }
 
-    /// Fills `points` with one packed point per sampled column (0 = nothing to record).
+    /// Fills `points` with one packed point per sampled column (0 = nothing to record),
+    /// with the widest vectors the CPU has.
     fn project_row(&self, row: &RowView<'_>, points: &mut [u64]) -> RowCounts {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above), the only requirement
-            // of a `target_feature(enable = "avx2")` function.
-            return unsafe { self.project_row_avx2(row, points) };
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512vl")
+                && std::arch::is_x86_feature_detected!("avx512bw")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+            {
+                // SAFETY: the CPU has every feature the function is compiled for (checked
+                // just above), the only requirement of a `target_feature` function.
+                return unsafe { self.project_row_avx512(row, points) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: as above, for AVX2.
+                return unsafe { self.project_row_avx2(row, points) };
+            }
         }
         self.project_row_portable(row, points)
     }
 
-    /// The same loop compiled with 256-bit vectors (four f64 lanes).
+    /// The portable loop compiled with 512-bit vectors (eight f64 lanes).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
+    fn project_row_avx512(&self, row: &RowView<'_>, points: &mut [u64]) -> RowCounts {
+        self.project_row_portable(row, points)
+    }
+
+    /// The portable loop compiled with 256-bit vectors (four f64 lanes).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn project_row_avx2(&self, row: &RowView<'_>, points: &mut [u64]) -> RowCounts {
@@ -274,14 +292,111 @@ const RECENT_POINTS: usize = 256;
 /// an exact repeat changes nothing in the merge. `recent` is a small direct-mapped table
 /// of points already appended, indexed by a hash of the cell.
 fn compact(row_points: &[u64], recent: &mut [u64], out: &mut Vec<PixelPoint>) {
-    for &p in row_points {
+    let mut visit = |p: u64| {
         if !PixelPoint(p).matters() {
-            continue;
+            return;
         }
         let slot = ((p as u32).wrapping_mul(0x9E37_79B1) >> 24) as usize % recent.len();
         if recent[slot] != p {
             recent[slot] = p;
             out.push(PixelPoint(p));
+        }
+    };
+    let Some((&first, rest)) = row_points.split_first() else {
+        return;
+    };
+    visit(first);
+    // A block whose every point equals the one before it repeats a point already visited,
+    // so it is skipped whole (a vectorised test); most of a row is such blocks.
+    for (block, before) in rest.chunks(COMPACT_BLOCK).zip(row_points.chunks(COMPACT_BLOCK)) {
+        let changed = block.iter().zip(before).fold(0, |acc, (p, q)| acc | (p ^ q));
+        if changed != 0 {
+            block.iter().for_each(|&p| visit(p));
+        }
+    }
+}
+
+/// Points [`compact`] tests together for repeats.
+const COMPACT_BLOCK: usize = 8;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every compiled variant of the row loop gives the same points and counts as the
+    /// portable one (the brute-force projection test only reaches the CPU's widest).
+    #[test]
+    fn row_loop_variants_agree() {
+        let (w, h) = (203usize, 3usize);
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        // A smooth ramp with noise, holes and far pixels (depth jumps).
+        let depth: Vec<f32> = (0..w * h)
+            .map(|i| match next() % 20 {
+                0 => 0.0,
+                1 => 4.0,
+                _ => 0.5 + 0.01 * (i % w) as f32 + (next() % 10) as f32 * 0.001,
+            })
+            .collect();
+        let hazard: Vec<u8> = (0..w).map(|_| (next() % 3) as u8).collect();
+        let col_ray: Vec<f64> = (0..w).map(|u| (u as f64 - 101.0) / 150.0).collect();
+        let zeros = vec![0u8; w];
+        for edge in [None, Some((0.02, 0.01))] {
+            let pass = PixelPass {
+                depth: &depth,
+                col_ray: &col_ray,
+                width: w,
+                height: h,
+                stride: 1,
+                min_d: 0.3,
+                obs_max: 2.0,
+                haz_max: 2.5,
+                obstacle_band: (0.1, 0.9),
+                hazard_band: (-0.2, 1.5),
+                edge,
+                grid_size: (120.0, 90.0),
+                grid_width: 120,
+                axes: ([0.0, -20.0, 0.0], [0.0, 0.0, -1.0], [20.0, 0.0, 0.0]),
+                origin: [30.0, 45.0, 0.6],
+                intrinsics: PinholeIntrinsics { fx: 150.0, fy: 150.0, cx: 101.0, cy: 1.0 },
+                masks: None,
+                no_hazard_row: &zeros,
+            };
+            let row = RowView {
+                z: &depth[w..2 * w],
+                up: &depth[..w],
+                down: &depth[2 * w..],
+                hazard: &hazard,
+                dir: [20.0, 0.0, 0.0],
+            };
+            let run = |f: &dyn Fn(&mut [u64]) -> RowCounts| {
+                let mut points = vec![0u64; w];
+                let c = f(&mut points);
+                (points, (c.valid, c.dropped_edge, c.out_of_grid))
+            };
+            let portable = run(&|p| pass.project_row_portable(&row, p));
+            assert!(portable.0.iter().filter(|&&p| p != 0).count() > w / 2);
+            assert_eq!(run(&|p| pass.project_row(&row, p)), portable);
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: AVX2 is present (checked just above).
+                    assert_eq!(run(&|p| unsafe { pass.project_row_avx2(&row, p) }), portable);
+                }
+                if std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+                    && std::arch::is_x86_feature_detected!("avx512bw")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                {
+                    // SAFETY: every feature of the function is present (checked above).
+                    assert_eq!(run(&|p| unsafe { pass.project_row_avx512(&row, p) }), portable);
+                }
+            }
         }
     }
 }
