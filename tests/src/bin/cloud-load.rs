@@ -217,6 +217,7 @@ fn main() -> anyhow::Result<()> {
                 .unwrap_or_else(|_| "warn,zenoh=error".into()),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     let cloud_runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(args.cloud_threads)
