@@ -169,6 +169,27 @@ struct Scene {
     config: ProjectionConfig,
 }
 
+impl Scene {
+    fn frame<'a>(&self, depth: DepthPixels<'a>) -> DepthFrame<'a> {
+        DepthFrame {
+            width: self.width,
+            height: self.height,
+            intrinsics: self.intrinsics,
+            depth,
+            camera_to_world: self.pose,
+        }
+    }
+
+    fn masks(&self) -> HazardMasks {
+        HazardMasks {
+            width: self.width,
+            height: self.height,
+            pixel_hazard: self.pixel_hazard.clone(),
+            hazards: self.hazards.clone(),
+        }
+    }
+}
+
 fn scene() -> impl Strategy<Value = Scene> {
     let size = prop_oneof![
         3 => (1usize..48, 1usize..40),
@@ -306,19 +327,8 @@ proptest! {
         } else {
             DepthPixels::F32(&s.depth_m)
         };
-        let frame = DepthFrame {
-            width: s.width,
-            height: s.height,
-            intrinsics: s.intrinsics,
-            depth,
-            camera_to_world: s.pose,
-        };
-        let masks = HazardMasks {
-            width: s.width,
-            height: s.height,
-            pixel_hazard: s.pixel_hazard.clone(),
-            hazards: s.hazards.clone(),
-        };
+        let frame = s.frame(depth);
+        let masks = s.masks();
         let masks = s.with_masks.then_some(&masks);
         let expected = brute_force(&s.config, &s.grid, &frame, masks);
         // The same projector twice: buffers reused between frames must not leak state.
@@ -344,20 +354,12 @@ fn random_scenes_cover_every_outcome() {
     let mut seen = BTreeMap::<(bool, &str), usize>::new();
     for _ in 0..64 {
         let s = scene().new_tree(&mut runner).unwrap().current();
-        let frame = DepthFrame {
-            width: s.width,
-            height: s.height,
-            intrinsics: s.intrinsics,
-            depth: DepthPixels::F32(&s.depth_m),
-            camera_to_world: s.pose,
-        };
-        let masks = HazardMasks {
-            width: s.width,
-            height: s.height,
-            pixel_hazard: s.pixel_hazard.clone(),
-            hazards: s.hazards.clone(),
-        };
-        let e = brute_force(&s.config, &s.grid, &frame, Some(&masks));
+        let e = brute_force(
+            &s.config,
+            &s.grid,
+            &s.frame(DepthPixels::F32(&s.depth_m)),
+            Some(&s.masks()),
+        );
         let large = s.width * s.height >= 32 * 1024;
         for (name, n) in [
             ("ray ends", e.ray_ends.len()),
