@@ -151,10 +151,27 @@ impl EdgeCore {
         self.planner = None;
     }
 
-    /// Restores hazard memory from a snapshot; applied when the first frame arrives.
+    /// Restores hazard memory from a snapshot. Before any report, the remembered hazards'
+    /// labels become the ones the segmenter looks for.
     pub fn restore_snapshot(&mut self, snapshot: MapSnapshot) -> Result<(), CoreError> {
         snapshot.validate()?;
         let engine = CostMapEngine::restore(self.config.map.clone(), snapshot, None)?;
+        if self.report.is_none() {
+            // Until the cloud's next report, look again for every hazard the map remembers,
+            // with the anxiety its cells carry; otherwise a restart would look for none.
+            self.queries = engine
+                .hazard()
+                .label_levels()
+                .into_iter()
+                .filter_map(|(id, level)| {
+                    let label = engine.labels().name(id)?.to_string();
+                    let anxiety =
+                        if level == 0 { Anxiety::Unscored } else { Anxiety::Level(level) };
+                    Some(HazardQuery { label, anxiety })
+                })
+                .collect();
+            self.previous_labels = self.queries.iter().map(|q| q.label.clone()).collect();
+        }
         self.map = Some(engine);
         self.planner = None;
         Ok(())

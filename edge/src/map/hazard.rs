@@ -110,6 +110,20 @@ impl HazardLayer {
         self.accepted.iter().filter(|&&a| a).count()
     }
 
+    /// Each label that has accepted cells, with the highest level among them (0 = detected
+    /// but not yet scored), in label-id order.
+    pub fn label_levels(&self) -> Vec<(u16, u8)> {
+        let mut levels = std::collections::BTreeMap::<u16, u8>::new();
+        for ((&accepted, &label), &level) in self.accepted.iter().zip(&self.label).zip(&self.level)
+        {
+            if accepted && label != NO_LABEL {
+                let kept = levels.entry(label).or_insert(level);
+                *kept = (*kept).max(level);
+            }
+        }
+        levels.into_iter().collect()
+    }
+
     /// Applies one frame's hazard observations and, with forgetting on, its in-view
     /// cells. Returns the rectangle of cells whose level changed.
     pub fn integrate(
