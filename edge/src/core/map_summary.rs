@@ -51,7 +51,7 @@ pub fn summarize(engine: &CostMapEngine) -> MapSummary {
     let mut cells = Vec::new();
     let mut obstacle_cells = 0u64;
     for i in 0..g.len() {
-        if engine.obstacle().cost(i) >= 1.0 {
+        if engine.obstacle().is_occupied(i) {
             obstacle_cells += 1;
         }
         if !hazard.is_hazard(i) {

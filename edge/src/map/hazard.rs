@@ -70,13 +70,6 @@ pub struct HazardLayer {
     frame: u32,
 }
 
-fn rank(a: Anxiety) -> u8 {
-    match a {
-        Anxiety::Unscored => 0,
-        Anxiety::Level(l) => l,
-    }
-}
-
 impl HazardLayer {
     pub fn new(cells: usize) -> Self {
         Self {
@@ -156,8 +149,8 @@ impl HazardLayer {
             let bits = (old | 1) & window_mask;
             self.history[c] = bits;
             self.history_frame[c] = frame;
-            if self.pending_label[c] == NO_LABEL || rank(hit.anxiety) > self.pending[c] {
-                self.pending[c] = rank(hit.anxiety);
+            if self.pending_label[c] == NO_LABEL || hit.anxiety.level() > self.pending[c] {
+                self.pending[c] = hit.anxiety.level();
                 self.pending_label[c] = hit.label_id;
             }
             self.misses[c] = 0;
@@ -205,7 +198,7 @@ impl HazardLayer {
     /// including for cells detected before they were scored). Returns changed cells' bounds.
     pub fn rescore_label(&mut self, width: usize, label: u16, anxiety: Anxiety) -> CellRect {
         let mut changed = CellRect::default();
-        let level = rank(anxiety);
+        let level = anxiety.level();
         for c in 0..self.level.len() {
             if self.accepted[c] && self.label[c] == label && self.level[c] != level {
                 self.level[c] = level;

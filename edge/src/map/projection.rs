@@ -102,10 +102,6 @@ impl HazardMasks {
             pixel_hazard: vec![0; width * height],
             hazards: Vec::with_capacity(masks.len()),
         };
-        let rank = |a: Anxiety| match a {
-            Anxiety::Unscored => 0,
-            Anxiety::Level(l) => l,
-        };
         for (k, (hazard, mask)) in masks.iter().enumerate() {
             if mask.len() != width * height {
                 return Err(MapError::input(
@@ -118,11 +114,12 @@ impl HazardMasks {
             }
             out.hazards.push(*hazard);
             let index = (k + 1) as u8;
-            let my_rank = rank(hazard.anxiety);
+            let my_rank = hazard.anxiety.level();
             for (slot, &m) in out.pixel_hazard.iter_mut().zip(mask.iter()) {
                 if m != 0 {
                     let current = *slot;
-                    if current == 0 || rank(out.hazards[usize::from(current) - 1].anxiety) < my_rank
+                    if current == 0
+                        || out.hazards[usize::from(current) - 1].anxiety.level() < my_rank
                     {
                         *slot = index;
                     }
@@ -207,13 +204,6 @@ pub struct Projector {
     bands: Bands,
     /// Zeros as wide as the image: the hazard row of frames without masks.
     no_hazard_row: Vec<u8>,
-}
-
-fn rank(a: Anxiety) -> u8 {
-    match a {
-        Anxiety::Unscored => 0,
-        Anxiety::Level(l) => l,
-    }
 }
 
 impl Projector {
@@ -328,7 +318,7 @@ impl Projector {
                         });
                     } else {
                         let slot = &mut out.hazard_hits[self.hazard_slot[cell] as usize];
-                        if rank(hazard.anxiety) > rank(slot.anxiety) {
+                        if hazard.anxiety.level() > slot.anxiety.level() {
                             slot.label_id = hazard.label_id;
                             slot.anxiety = hazard.anxiety;
                         }
