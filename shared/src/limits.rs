@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 /// The defaults accept any sane robot camera and map; deployments with larger sensors
 /// raise them in configuration (`[limits]` table, every key optional).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct Limits {
     /// Largest binary envelope (frame, keyframe, cost map, command), in bytes.
     pub max_payload_bytes: usize,
