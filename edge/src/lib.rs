@@ -4,5 +4,7 @@
 pub mod control;
 pub mod core;
 pub mod map;
+pub mod monotonic;
+pub mod node;
 pub mod perceive;
 pub mod plan;

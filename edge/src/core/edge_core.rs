@@ -1,9 +1,11 @@
 //! The deterministic edge core: frames, hazard reports, cloud-link changes and goals
 //! go in with the time `now`; cost maps, velocity commands, keyframe requests and
-//! status come out. It never reads a clock for decisions and never touches a socket.
+//! status come out. It never reads a clock for decisions and never touches a socket;
+//! stage timings come from an injected [`Clock`].
 
 use std::collections::BTreeMap;
-use std::time::Instant;
+use std::sync::Arc;
+use std::time::Duration;
 
 use lac_shared::{
     ActiveHazards, CloudLink, CostMapMsg, EdgeStatus, Goal, HazardReport, KeyframeRequest, Pose2,
@@ -11,15 +13,20 @@ use lac_shared::{
 };
 use tracing::{debug, warn};
 
+use super::clock::{Clock, ManualClock, SharedClock};
 use super::config::{EdgeConfig, EdgeConfigError};
 use super::convert::{base_pose2, costmap_message, depth_frame, keyframe_jpeg};
+use super::counter::{Counter, Counters};
 use super::map_summary::summarize;
+use super::query_failure::QueryFailure;
 use super::rates::RateMeter;
 use crate::control::{ControlError, CostGridRef, Mppi, RobotState};
-use crate::map::GridGeometry;
 use crate::map::{Anxiety, CostMapEngine, HazardMasks, MapError, MapSnapshot, MaskedHazard};
 use crate::perceive::{HazardQuery, PerceiveError, Segmenter};
-use crate::plan::{DStarLite, PlanOutcome};
+use crate::plan::{DStarLite, PlanOutcome, nearest_cell_below};
+
+/// How far (cells) a start or goal in an impassable cell is moved to a passable one.
+const SNAP_RADIUS_CELLS: usize = 20;
 
 /// Why the core rejected an input.
 #[derive(Debug, thiserror::Error)]
@@ -94,14 +101,26 @@ pub struct EdgeCore {
     frames: u64,
     frame_rate: RateMeter,
     costmap_rate: RateMeter,
-    counters: BTreeMap<String, u64>,
+    counters: Counters,
     stage_ms: BTreeMap<String, f64>,
+    clock: SharedClock,
     last_stamp: f64,
     restored: Option<MapSnapshot>,
 }
 
 impl EdgeCore {
+    /// A core whose stage timings read a [`ManualClock`] that never moves (all zero);
+    /// use [`EdgeCore::with_clock`] to measure them.
     pub fn new(config: EdgeConfig, segmenter: Box<dyn Segmenter>) -> Result<Self, CoreError> {
+        Self::with_clock(config, segmenter, Arc::new(ManualClock::default()))
+    }
+
+    /// A core measuring its stage timings with `clock`.
+    pub fn with_clock(
+        config: EdgeConfig,
+        segmenter: Box<dyn Segmenter>,
+        clock: SharedClock,
+    ) -> Result<Self, CoreError> {
         config.validate()?;
         let mppi = Mppi::new(config.controller.clone(), config.seed)?;
         Ok(Self {
@@ -123,8 +142,9 @@ impl EdgeCore {
             frames: 0,
             frame_rate: RateMeter::new(2.0),
             costmap_rate: RateMeter::new(2.0),
-            counters: BTreeMap::new(),
+            counters: Counters::default(),
             stage_ms: BTreeMap::new(),
+            clock,
             last_stamp: 0.0,
             restored: None,
             config,
@@ -182,13 +202,19 @@ impl EdgeCore {
         self.map.as_ref().map(CostMapEngine::snapshot).or_else(|| self.restored.clone())
     }
 
-    fn count(&mut self, name: &str) {
-        *self.counters.entry(name.to_string()).or_default() += 1;
+    /// Counts one event, e.g. an input rejected before it reached the core.
+    pub fn count(&mut self, counter: Counter) {
+        self.counters.bump(counter);
     }
 
-    /// Counts an input rejected before it reached the core (e.g. a frame that failed to decode).
-    pub fn count_rejected(&mut self, counter: &str) {
-        self.count(counter);
+    /// Counts `n` events at once.
+    pub fn count_n(&mut self, counter: Counter, n: u64) {
+        self.counters.add(counter, n);
+    }
+
+    /// The clock stage timings are measured with.
+    pub fn clock(&self) -> &SharedClock {
+        &self.clock
     }
 
     pub fn set_goal(&mut self, goal: Goal) {
@@ -210,7 +236,7 @@ impl EdgeCore {
         if link != self.cloud_link {
             debug!(?link, now, "cloud link changed");
             if link == CloudLink::Down {
-                self.count("cloud_link_lost");
+                self.count(Counter::CloudLinkLost);
             }
         }
         self.cloud_link = link;
@@ -221,31 +247,42 @@ impl EdgeCore {
         if self.in_flight.as_ref().is_some_and(|f| f.seq == seq) {
             self.in_flight = None;
             self.last_failure_at = Some(now);
-            self.count("reason_failures");
+            self.count(Counter::ReasonFailures);
             self.cloud_link = CloudLink::Down;
             warn!(seq, now, reason, "keyframe query failed; keeping the last hazards");
         }
     }
 
+    /// The keyframe query `seq` failed for `failure`: counted (once, and only while it is
+    /// the query in flight) and ended; the last hazards stay in use.
+    pub fn on_query_failed(&mut self, seq: u64, now: f64, failure: QueryFailure) {
+        if self.query_in_flight() == Some(seq)
+            && let Some(counter) = failure.counter()
+        {
+            self.count(counter);
+        }
+        self.on_keyframe_failed(seq, now, &failure.reason());
+    }
+
     /// A hazard report arrived from the cloud.
     pub fn on_report(&mut self, report: HazardReport, now: f64) -> Result<(), CoreError> {
         if let Err(e) = report.validate() {
-            self.count("reports_rejected");
+            self.count(Counter::ReportsRejected);
             return Err(CoreError::Report(e.to_string()));
         }
         if report.robot_id != self.config.robot_id {
-            self.count("reports_rejected");
+            self.count(Counter::ReportsRejected);
             return Err(CoreError::Report(format!("report for robot `{}`", report.robot_id)));
         }
         if self.in_flight.as_ref().is_some_and(|f| f.seq == report.keyframe_seq) {
             self.in_flight = None;
         }
         if self.report.as_ref().is_some_and(|a| report.keyframe_seq < a.report.keyframe_seq) {
-            self.count("reports_out_of_order");
+            self.count(Counter::ReportsOutOfOrder);
             return Ok(());
         }
         self.cloud_link = CloudLink::Up;
-        self.count("reports_applied");
+        self.count(Counter::ReportsApplied);
         // The latest labels apply to every following frame; known labels are rescored.
         self.queries = report
             .hazards
@@ -278,7 +315,7 @@ impl EdgeCore {
                 self.frame_rate.tick(now);
             }
             Err(e) => {
-                self.count("frames_rejected");
+                self.count(Counter::FramesRejected);
                 warn!(error = %e, seq = frame.header.seq, "frame rejected");
             }
         }
@@ -291,7 +328,7 @@ impl EdgeCore {
         now: f64,
         pose: Pose2,
     ) -> Result<FrameOutput, CoreError> {
-        let t0 = Instant::now();
+        let t0 = self.clock.now();
         // A segmentation failure loses this frame's hazard masks, not its obstacles.
         let segmentation = if self.queries.is_empty() {
             None
@@ -299,13 +336,13 @@ impl EdgeCore {
             match self.segmenter.segment(frame, &self.queries) {
                 Ok(s) => Some(s),
                 Err(e) => {
-                    self.count("segment_failures");
+                    self.count(Counter::SegmentFailures);
                     warn!(error = %e, seq = frame.header.seq, "segmentation failed; mapping without hazard masks");
                     None
                 }
             }
         };
-        let t_segment = t0.elapsed();
+        let t_segment = self.clock.now().saturating_sub(t0);
         let map = match &mut self.map {
             Some(map) => map,
             slot @ None => {
@@ -326,21 +363,23 @@ impl EdgeCore {
             }
             _ => None,
         };
-        let t_follow = Instant::now();
+        let clock = self.clock.clone();
+        let since = |start: Duration| clock.now().saturating_sub(start);
+        let t_follow = clock.now();
         if map.follow(pose.x, pose.y).is_some() {
             self.planner = None;
         }
-        let t_follow = t_follow.elapsed();
-        let t1 = Instant::now();
+        let t_follow = since(t_follow);
+        let t1 = clock.now();
         map.integrate_frame(&depth_frame(frame), masks.as_ref())?;
-        let t_map = t1.elapsed();
+        let t_map = since(t1);
 
-        let t2 = Instant::now();
+        let t2 = clock.now();
         let plan = self.plan(pose, now);
-        let t_plan = t2.elapsed();
-        let t3 = Instant::now();
+        let t_plan = since(t2);
+        let t3 = clock.now();
         let cmd = self.control(pose, now, &plan)?;
-        let t_control = t3.elapsed();
+        let t_control = since(t3);
 
         let costmap = if self.frames.is_multiple_of(u64::from(self.config.costmap_every_n_frames)) {
             self.costmap_rate.tick(now);
@@ -353,13 +392,13 @@ impl EdgeCore {
             .map(|s| s.masks.iter().filter_map(|m| m.text.clone()).collect())
             .unwrap_or_default();
         let keyframe = self.maybe_keyframe(frame, now, sign_texts);
-        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        let ms = |d: Duration| d.as_secs_f64() * 1e3;
         self.stage_ms.insert("segment".into(), ms(t_segment));
         self.stage_ms.insert("map".into(), ms(t_map));
         self.stage_ms.insert("recentre".into(), ms(t_follow));
         self.stage_ms.insert("plan".into(), ms(t_plan));
         self.stage_ms.insert("control".into(), ms(t_control));
-        self.stage_ms.insert("total".into(), ms(t0.elapsed()));
+        self.stage_ms.insert("total".into(), ms(since(t0)));
         let masks = segmentation
             .map(|s| s.masks.iter().map(|m| (m.label.clone(), m.area())).collect())
             .unwrap_or_default();
@@ -383,18 +422,13 @@ impl EdgeCore {
             )
         };
         let lethal = self.config.planner.lethal_cost;
-        let passable = |cell: (usize, usize)| costs[geometry.index(cell.0, cell.1)] < lethal;
         let snap = |cell: (usize, usize)| {
-            if passable(cell) {
-                Some(cell)
-            } else {
-                nearest_passable(&geometry, costs, cell, lethal, 20)
-            }
+            nearest_cell_below(&geometry, costs, cell, lethal, SNAP_RADIUS_CELLS)
         };
         let (Some(start), Some(goal_cell)) =
             (snap(clamp_cell(pose.x, pose.y)), snap(clamp_cell(goal.x, goal.y)))
         else {
-            self.count("plan_no_free_cell");
+            self.count(Counter::PlanNoFreeCell);
             return PlanState::NoPath;
         };
         let due = self.last_replan_at.is_none_or(|t| now - t >= self.config.replan_interval_s);
@@ -426,7 +460,7 @@ impl EdgeCore {
         if due || unfinished {
             planner.compute();
             self.last_replan_at = Some(now);
-            *self.counters.entry("replans".into()).or_default() += 1;
+            self.counters.bump(Counter::Replans);
         }
         match (planner.outcome(), planner.path_world()) {
             (Some(PlanOutcome::Found { cost, .. }), Some(mut path)) => {
@@ -439,12 +473,12 @@ impl EdgeCore {
             // The search ran out of this frame's expansion budget and resumes next
             // frame; meanwhile the previous path (world coordinates) stays valid.
             (Some(PlanOutcome::Incomplete { .. }), _) if self.last_plan.is_some() => {
-                *self.counters.entry("plan_incomplete".into()).or_default() += 1;
+                self.counters.bump(Counter::PlanIncomplete);
                 let (cost, path) = self.last_plan.clone().unwrap_or_default();
                 PlanState::Following { cost, path }
             }
             _ => {
-                self.count("plan_no_path");
+                self.count(Counter::PlanNoPath);
                 PlanState::NoPath
             }
         }
@@ -498,8 +532,7 @@ impl EdgeCore {
                 return None;
             }
             let seq = f.seq;
-            self.count("reason_timeouts");
-            self.on_keyframe_failed(seq, now, "timeout");
+            self.on_query_failed(seq, now, QueryFailure::Timeout);
         }
         if self.last_keyframe_at.is_some_and(|t| now - t < self.config.keyframe.min_interval_s) {
             return None;
@@ -510,14 +543,14 @@ impl EdgeCore {
         let jpeg = match keyframe_jpeg(&frame.color, self.config.keyframe.jpeg_quality) {
             Ok(j) => j,
             Err(e) => {
-                self.count("keyframe_encode_failures");
+                self.count(Counter::KeyframeEncodeFailures);
                 warn!(error = %e, "keyframe JPEG encoding failed");
                 return None;
             }
         };
         self.in_flight = Some(InFlight { seq: frame.header.seq, sent_at: now });
         self.last_keyframe_at = Some(now);
-        self.count("keyframes_sent");
+        self.count(Counter::KeyframesSent);
         Some(KeyframeRequest {
             robot_id: self.config.robot_id.clone(),
             seq: frame.header.seq,
@@ -561,10 +594,11 @@ impl EdgeCore {
         }
     }
 
-    /// The counters plus `frames_processed` (frames that went through the whole pipeline).
+    /// The counters by name plus `frames_processed` (frames that went through the whole
+    /// pipeline).
     fn counters_with_frames(&self) -> BTreeMap<String, u64> {
-        let mut counters = self.counters.clone();
-        counters.insert("frames_processed".into(), self.frames);
+        let mut counters = self.counters.by_name();
+        counters.insert(Counter::FramesProcessed.name().into(), self.frames);
         counters
     }
 
@@ -578,8 +612,17 @@ impl EdgeCore {
         }
     }
 
-    pub fn counters(&self) -> &BTreeMap<String, u64> {
-        &self.counters
+    /// The counters by metric name (without `frames_processed`).
+    pub fn counters(&self) -> BTreeMap<String, u64> {
+        self.counters.by_name()
+    }
+
+    /// One counter's value; `frames_processed` included.
+    pub fn counter(&self, counter: Counter) -> u64 {
+        match counter {
+            Counter::FramesProcessed => self.frames,
+            other => self.counters.get(other),
+        }
     }
 
     /// The robot's last planar pose seen in a frame is carried by cost maps; this is the
@@ -587,29 +630,4 @@ impl EdgeCore {
     pub fn last_command(&self) -> VelocityCommand {
         self.last_cmd
     }
-}
-
-/// The passable cell nearest to `cell` (Euclidean, ties by scan order) within `radius`.
-fn nearest_passable(
-    g: &GridGeometry,
-    costs: &[f32],
-    cell: (usize, usize),
-    lethal: f32,
-    radius: usize,
-) -> Option<(usize, usize)> {
-    let (cx, cy) = (cell.0 as i64, cell.1 as i64);
-    let r = radius as i64;
-    let mut best: Option<(i64, (usize, usize))> = None;
-    for y in (cy - r).max(0)..=(cy + r).min(g.height as i64 - 1) {
-        for x in (cx - r).max(0)..=(cx + r).min(g.width as i64 - 1) {
-            let d2 = (x - cx).pow(2) + (y - cy).pow(2);
-            if d2 > r * r || best.is_some_and(|b| b.0 <= d2) {
-                continue;
-            }
-            if costs[g.index(x as usize, y as usize)] < lethal {
-                best = Some((d2, (x as usize, y as usize)));
-            }
-        }
-    }
-    best.map(|b| b.1)
 }

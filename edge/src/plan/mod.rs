@@ -17,4 +17,4 @@ pub use error::PlanError;
 pub use graph::{CostGraph, MAX_CELLS, NEIGHBOUR_OFFSETS};
 pub use grid_file::{CostGridFile, GridFileError, MAX_FILE_CELLS, read_cost_grid};
 pub use path::{path_cost, path_to_world};
-pub use snap::nearest_free_cell;
+pub use snap::{nearest_cell_below, nearest_free_cell, nearest_passable_cell};

@@ -2,9 +2,11 @@
 //! map update, plan step, control step) on an 800x800 map while the robot walks towards
 //! three hazards; prints median and p99 milliseconds.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use lac_edge::core::{EdgeConfig, EdgeCore};
+use lac_edge::monotonic::MonotonicClock;
 use lac_edge::perceive::LabelImageSegmenter;
 use lac_shared::{
     CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Goal, Hazard, HazardReport,
@@ -28,7 +30,8 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
     config.map.width = 800;
     config.map.height = 800;
     config.keyframe.enabled = false;
-    let mut core = EdgeCore::new(config, Box::new(LabelImageSegmenter::new()))?;
+    let clock = Arc::new(MonotonicClock::new());
+    let mut core = EdgeCore::with_clock(config, Box::new(LabelImageSegmenter::new()), clock)?;
     core.set_goal(Goal { x: 6.0, y: 0.0, yaw: None });
     let hazard = |label: &str, anxiety: u8| Hazard {
         label: label.into(),

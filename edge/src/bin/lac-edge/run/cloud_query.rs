@@ -1,14 +1,15 @@
 //! Keyframe queries to `lac/cloud/reason/{id}`: a zenoh `get` carrying the encoded
-//! keyframe, with a timeout, run as a background task so frames keep flowing; the outcome
-//! goes back to the core loop as an event.
+//! keyframe, with a timeout, run as a background task so frames keep flowing; the
+//! replies are sorted by the node's [`ReplyCollector`] and the outcome goes back as an
+//! event.
 
 use std::sync::mpsc::Sender;
 use std::time::{Duration, Instant};
 
-use lac_shared::KeyframeRequest;
+use lac_edge::node::{QueryOutcome, ReplyCollector};
 use tracing::debug;
 
-use super::events::{Event, QueryOutcome};
+use super::events::Event;
 
 /// Starts keyframe queries on the runtime.
 #[derive(Clone)]
@@ -21,14 +22,10 @@ pub struct QueryLauncher {
 }
 
 impl QueryLauncher {
-    /// Encodes `keyframe` and queries in the background; an encoding error is returned
-    /// at once (nothing was sent).
-    pub fn launch(&self, keyframe: &KeyframeRequest) -> Result<usize, String> {
-        let payload = keyframe.encode().map_err(|e| format!("cannot encode the keyframe: {e}"))?;
-        let bytes = payload.len();
+    /// Queries with the encoded keyframe `seq` in the background.
+    pub fn launch(&self, seq: u64, payload: Vec<u8>) {
         let (session, key, timeout, events) =
             (self.session.clone(), self.key.clone(), self.timeout, self.events.clone());
-        let seq = keyframe.seq;
         self.runtime.spawn(async move {
             let sent = Instant::now();
             let outcome = ask(&session, &key, payload, timeout).await;
@@ -36,16 +33,10 @@ impl QueryLauncher {
             debug!(seq, ?outcome, ?round_trip, "keyframe query ended");
             let _ = events.send(Event::Query { seq, outcome, round_trip });
         });
-        Ok(bytes)
     }
 }
 
-/// Payload of the error reply zenoh itself delivers when a query times out (locally or
-/// at a router on the way).
-const ZENOH_TIMEOUT: &[u8] = b"Timeout";
-
-/// One `get`: the first successful reply wins; error replies are kept only when nothing
-/// else comes; zenoh's own timeout reply counts as no reply.
+/// One `get`, its replies handed to a [`ReplyCollector`] until it decides.
 pub async fn ask(
     session: &zenoh::Session,
     key: &str,
@@ -57,23 +48,15 @@ pub async fn ask(
         Ok(replies) => replies,
         Err(e) => return QueryOutcome::Failed(e.to_string()),
     };
-    let mut first_error = None;
-    let mut timed_out = false;
+    let mut collector = ReplyCollector::new();
     while let Ok(reply) = replies.recv_async().await {
-        match reply.result() {
-            Ok(sample) => return QueryOutcome::Reply(sample.payload().to_bytes().into_owned()),
-            Err(err) => {
-                let bytes = err.payload().to_bytes();
-                if *bytes == *ZENOH_TIMEOUT {
-                    timed_out = true;
-                } else if first_error.is_none() {
-                    first_error = Some(String::from_utf8_lossy(&bytes).into_owned());
-                }
-            }
+        let decided = match reply.result() {
+            Ok(sample) => collector.on_reply(Ok(&sample.payload().to_bytes())),
+            Err(err) => collector.on_reply(Err(&err.payload().to_bytes())),
+        };
+        if let Some(outcome) = decided {
+            return outcome;
         }
     }
-    match first_error {
-        Some(text) => QueryOutcome::ErrorReply(text),
-        None => QueryOutcome::NoReply { timed_out: timed_out || started.elapsed() >= timeout },
-    }
+    collector.finish(started.elapsed(), timeout)
 }

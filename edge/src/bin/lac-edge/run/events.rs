@@ -1,33 +1,20 @@
-//! What reaches the core loop: frame wake-ups, oversized-payload notices, keyframe query outcomes, goals, cloud
-//! liveliness changes, snapshot results and the shutdown request.
+//! What reaches the node loop from the other threads: frame wake-ups, oversized-payload
+//! notices, keyframe query outcomes, goals, cloud liveliness changes, snapshot results
+//! and the shutdown request.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
+use lac_edge::node::{QueryOutcome, SnapshotWrite};
 use zenoh::bytes::ZBytes;
 
-use super::snapshots::WriteResult;
-
-/// A raw rgbd payload and when it arrived.
+/// A raw rgbd payload and the clock reading when it arrived.
 #[derive(Debug)]
 pub struct Arrived {
     pub payload: ZBytes,
-    pub at: Instant,
+    pub at: Duration,
 }
 
-/// How a keyframe query ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum QueryOutcome {
-    /// The first successful reply's payload (a hazard report as JSON, to be parsed).
-    Reply(Vec<u8>),
-    /// Only error replies came; the first one's payload as text.
-    ErrorReply(String),
-    /// No reply at all: no cloud serves the key, or none answered within the timeout.
-    NoReply { timed_out: bool },
-    /// The query could not be sent.
-    Failed(String),
-}
-
-/// One input of the core loop.
+/// One input of the node loop.
 #[derive(Debug)]
 pub enum Event {
     /// A frame is waiting in the latest-frame slot.
@@ -41,7 +28,7 @@ pub enum Event {
     /// A cloud liveliness token appeared (`alive`) or went away.
     CloudToken { key: String, alive: bool },
     /// A snapshot write finished.
-    SnapshotWritten(WriteResult),
+    SnapshotWritten(SnapshotWrite),
     /// Stop: final snapshot, then return.
     Shutdown,
 }

@@ -4,6 +4,7 @@
 
 use std::fmt::Write;
 
+use lac_edge::core::Counter;
 use lac_shared::{CloudLink, EdgeStatus};
 
 /// The `Content-Type` of [`render`]'s output.
@@ -46,15 +47,15 @@ pub fn render(status: Option<&EdgeStatus>, core_alive: bool) -> String {
         u8::from(core_alive),
     );
     let Some(s) = status else { return out.0 };
-    let counter = |name: &str| s.counters.get(name).copied().unwrap_or(0);
+    let counter = |c: Counter| s.counters.get(c.name()).copied().unwrap_or(0);
     out.family("lac_edge_frames_total", "counter", "RGB-D frames processed by the core.");
-    out.sample("lac_edge_frames_total", &[], counter("frames_processed"));
+    out.sample("lac_edge_frames_total", &[], counter(Counter::FramesProcessed));
     out.family(
         "lac_edge_frames_rejected_total",
         "counter",
         "RGB-D payloads rejected (undecodable, oversized, wrong robot, failed in the core).",
     );
-    out.sample("lac_edge_frames_rejected_total", &[], counter("frames_rejected"));
+    out.sample("lac_edge_frames_rejected_total", &[], counter(Counter::FramesRejected));
     out.gauge("lac_edge_status_stamp_seconds", "Robot time of the status.", s.stamp);
     out.gauge("lac_edge_frame_rate_hz", "Rate of processed RGB-D frames.", s.frame_rate_hz);
     out.gauge("lac_edge_costmap_rate_hz", "Rate of published cost maps.", s.costmap_rate_hz);

@@ -1,17 +1,14 @@
-//! `lac-edge run`: the onboard process. A thin zenoh/tokio shell feeds frames, cloud
-//! replies, goals and liveliness changes to the deterministic edge core on one thread and
-//! publishes what it returns; an optional local HTTP endpoint serves its status.
+//! `lac-edge run`: the onboard process. A thin zenoh/tokio shell turns samples into the
+//! edge node's inputs on one thread and its actions into puts, queries and snapshot
+//! writes; an optional local HTTP endpoint serves its status.
 
-pub mod clock;
 pub mod cloud_query;
 pub mod config;
-pub mod core_loop;
 pub mod events;
 pub mod http;
-pub mod latest;
 pub mod metrics;
+pub mod node_loop;
 pub mod segmenter;
 pub mod shell;
 pub mod snapshots;
 pub mod status_feed;
-pub mod warn_limit;

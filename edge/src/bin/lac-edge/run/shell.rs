@@ -5,23 +5,25 @@
 
 use std::sync::Arc;
 use std::sync::mpsc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::{Context, anyhow};
-use lac_edge::core::EdgeCore;
+use lac_edge::core::{Clock, EdgeCore};
+use lac_edge::monotonic::MonotonicClock;
+use lac_edge::node::{
+    EdgeNode, LatestSlot, NodeConfig, PayloadGate, Periods, RestoreOutcome, restore_stored,
+};
 use tracing::{error, info, warn};
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::SampleKind;
 
-use super::clock::RobotClock;
 use super::cloud_query::QueryLauncher;
 use super::config::RunConfig;
-use super::core_loop::{CoreLoop, CoreLoopParts, Outputs, Periods};
 use super::events::{Arrived, Event};
 use super::http::HttpServer;
-use super::latest::LatestSlot;
+use super::node_loop::{NodeLoop, NodeLoopParts, Outputs};
 use super::segmenter;
-use super::snapshots::{self, Restore, SnapshotWriter};
+use super::snapshots::{self, SnapshotWriter};
 use super::status_feed::StatusFeed;
 
 /// How long shutdown waits for the core loop (final snapshot included).
@@ -31,10 +33,10 @@ fn zerr(what: &'static str) -> impl Fn(zenoh::Error) -> anyhow::Error {
     move |e| anyhow!("{what}: {e}")
 }
 
-/// Builds the core, restoring the map snapshot when configured and present.
-fn build_core(config: &RunConfig) -> anyhow::Result<EdgeCore> {
+/// Builds the core on `clock`, restoring the map snapshot when configured and present.
+fn build_core(config: &RunConfig, clock: MonotonicClock) -> anyhow::Result<EdgeCore> {
     let segmenter = segmenter::build(&config.segmenter, &config.onnx_grounded, &config.text_signs)?;
-    let mut core = EdgeCore::new(config.edge.clone(), segmenter)?;
+    let mut core = EdgeCore::with_clock(config.edge.clone(), segmenter, Arc::new(clock))?;
     if let (Some(path), true) = (&config.snapshot.path, config.snapshot.restore) {
         restore_map(&mut core, path);
     }
@@ -45,42 +47,35 @@ fn build_core(config: &RunConfig) -> anyhow::Result<EdgeCore> {
 }
 
 /// Restores the map from `path`; an unusable file is moved aside and the edge starts
-/// with an empty map (counter `snapshot_rejected`).
+/// with an empty map.
 fn restore_map(core: &mut EdgeCore, path: &std::path::Path) {
-    let (reason, moved_to) = match snapshots::read_existing(path) {
-        Restore::Absent => {
-            info!(path = %path.display(), "no map snapshot yet");
-            return;
+    let (stored, moved_to) = snapshots::read_existing(path);
+    match restore_stored(core, stored) {
+        RestoreOutcome::Absent => info!(path = %path.display(), "no map snapshot yet"),
+        RestoreOutcome::Restored { hazard_cells } => {
+            info!(path = %path.display(), hazard_cells, "map restored");
         }
-        Restore::Loaded(snapshot) => {
-            let hazard_cells = snapshot.hazard_accepted.iter().filter(|&&a| a).count();
-            match core.restore_snapshot(snapshot) {
-                Ok(()) => {
-                    info!(path = %path.display(), hazard_cells, "map restored");
-                    return;
-                }
-                Err(e) => (e.to_string(), snapshots::set_aside(path)),
-            }
+        RestoreOutcome::Rejected { reason, set_aside } => {
+            let moved_to = if set_aside { snapshots::set_aside(path) } else { moved_to };
+            error!(
+                path = %path.display(),
+                %reason,
+                moved_to = ?moved_to,
+                "map snapshot not restored; starting with an empty map"
+            );
         }
-        Restore::Rejected { reason, moved_to } => (reason, moved_to),
-    };
-    core.count_rejected("snapshot_rejected");
-    error!(
-        path = %path.display(),
-        %reason,
-        moved_to = ?moved_to,
-        "map snapshot not restored; starting with an empty map"
-    );
+    }
 }
 
 /// Runs the edge until SIGINT or SIGTERM.
 pub async fn run(config: RunConfig) -> anyhow::Result<()> {
-    let started = Instant::now();
+    let clock = MonotonicClock::new();
+    let started = clock.now();
     // Watch the signals before anything slow, so an early SIGTERM is a clean stop too.
     let mut signals = Signals::new()?;
     let keys = config.keys()?;
     let id = config.robot_id()?;
-    let core = build_core(&config)?;
+    let core = build_core(&config, clock)?;
 
     let zenoh_config = config.zenoh.to_config().map_err(|e| anyhow!("`zenoh`: {e}"))?;
     let session = zenoh::open(zenoh_config).await.map_err(zerr("cannot open the zenoh session"))?;
@@ -135,27 +130,29 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
         None
     };
     let summary = config.publish.summary_interval_s;
-    let core_loop = CoreLoop::new(CoreLoopParts {
-        core,
-        limits: config.limits.clone(),
-        clock: RobotClock::new(started),
+    let periods = Periods {
+        status: Duration::from_secs_f64(config.publish.status_interval_s),
+        snapshot: snapshot_writer
+            .as_ref()
+            .map(|_| Duration::from_secs_f64(config.snapshot.interval_s)),
+        summary: (summary > 0.0).then(|| Duration::from_secs_f64(summary)),
+    };
+    let node = EdgeNode::new(core, NodeConfig::new(config.limits.clone(), periods), started);
+    let node_loop = NodeLoop::new(NodeLoopParts {
+        node,
+        clock,
         frames: frames.clone(),
         events: events_rx,
         outputs,
         queries,
         snapshots: snapshot_writer,
-        periods: Periods {
-            status: Duration::from_secs_f64(config.publish.status_interval_s),
-            snapshot: Duration::from_secs_f64(config.snapshot.interval_s),
-            summary: (summary > 0.0).then(|| Duration::from_secs_f64(summary)),
-        },
         feed,
     });
     let (done_tx, mut done_rx) = tokio::sync::oneshot::channel::<()>();
     let core_thread = std::thread::Builder::new()
         .name("lac-edge-core".into())
         .spawn(move || {
-            core_loop.run();
+            node_loop.run();
             let _ = done_tx.send(());
         })
         .context("cannot start the core thread")?;
@@ -163,17 +160,16 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
     // Inputs, declared once the loop is ready for them.
     let rgbd = {
         let (frames, tx) = (frames.clone(), events_tx.clone());
-        let max_payload = config.limits.max_payload_bytes;
+        let gate = PayloadGate::new(&config.limits);
         session
             .declare_subscriber(keys.rgbd(&id))
             .callback(move |sample| {
-                // Oversized payloads never take the frame slot from a good frame.
                 let bytes = sample.payload().len();
-                if bytes > max_payload {
+                if !gate.admits(bytes) {
                     let _ = tx.send(Event::PayloadOversized { bytes });
                     return;
                 }
-                let arrived = Arrived { payload: sample.payload().clone(), at: Instant::now() };
+                let arrived = Arrived { payload: sample.payload().clone(), at: clock.now() };
                 if frames.offer(arrived) {
                     let _ = tx.send(Event::FrameReady);
                 }

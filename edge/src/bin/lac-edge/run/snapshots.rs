@@ -5,17 +5,11 @@
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, SyncSender, TrySendError};
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use lac_edge::map::MapSnapshot;
+use lac_edge::node::{SnapshotWrite, StoredSnapshot};
 use tracing::{error, info, warn};
-
-/// How a write went, reported back to the core loop.
-#[derive(Debug, Clone, PartialEq)]
-pub struct WriteResult {
-    pub duration: Duration,
-    pub error: Option<String>,
-}
 
 /// The writer thread and its one-deep queue.
 pub struct SnapshotWriter {
@@ -27,7 +21,7 @@ impl SnapshotWriter {
     /// Starts the writer; `report` gets every write's outcome.
     pub fn start(
         path: PathBuf,
-        report: impl Fn(WriteResult) + Send + 'static,
+        report: impl Fn(SnapshotWrite) + Send + 'static,
     ) -> std::io::Result<Self> {
         let (tx, rx) = mpsc::sync_channel::<MapSnapshot>(1);
         let thread =
@@ -38,7 +32,7 @@ impl SnapshotWriter {
                     if let Some(e) = &error {
                         error!(path = %path.display(), error = %e, "map snapshot failed");
                     }
-                    report(WriteResult { duration: started.elapsed(), error });
+                    report(SnapshotWrite { duration: started.elapsed(), error });
                 }
             })?;
         Ok(Self { tx: Some(tx), thread: Some(thread) })
@@ -79,31 +73,18 @@ impl Drop for SnapshotWriter {
     }
 }
 
-/// What happened to the snapshot file at start.
-#[derive(Debug)]
-pub enum Restore {
-    /// No file there.
-    Absent,
-    Loaded(MapSnapshot),
-    /// The file could not be used; it was moved to `moved_to` so the next snapshot does
-    /// not overwrite the evidence.
-    Rejected {
-        reason: String,
-        moved_to: Option<PathBuf>,
-    },
-}
-
-/// Reads the snapshot at `path` if there is one.
-pub fn read_existing(path: &Path) -> Restore {
+/// Reads the snapshot at `path` if there is one; an unreadable file is moved aside (so
+/// the next snapshot does not overwrite the evidence), and where it went is returned.
+pub fn read_existing(path: &Path) -> (StoredSnapshot, Option<PathBuf>) {
     if !path.exists() {
-        return Restore::Absent;
+        return (StoredSnapshot::Absent, None);
     }
     match MapSnapshot::read(path) {
         Ok(snapshot) => {
             info!(path = %path.display(), cells = snapshot.geometry.len(), "map snapshot read");
-            Restore::Loaded(snapshot)
+            (StoredSnapshot::Loaded(Box::new(snapshot)), None)
         }
-        Err(e) => Restore::Rejected { reason: e.to_string(), moved_to: set_aside(path) },
+        Err(e) => (StoredSnapshot::Unreadable(e.to_string()), set_aside(path)),
     }
 }
 
@@ -159,7 +140,7 @@ mod tests {
         assert_eq!(results.len(), offered + 1);
         assert!(results.iter().all(|r| r.error.is_none()));
         match read_existing(&path) {
-            Restore::Loaded(s) => assert_eq!(s, snapshot(3)),
+            (StoredSnapshot::Loaded(s), None) => assert_eq!(*s, snapshot(3)),
             other => panic!("{other:?}"),
         }
     }
@@ -168,10 +149,10 @@ mod tests {
     fn absent_and_corrupt_files() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("map.snap");
-        assert!(matches!(read_existing(&path), Restore::Absent));
+        assert!(matches!(read_existing(&path), (StoredSnapshot::Absent, None)));
         std::fs::write(&path, b"LACMAP01 not postcard").unwrap();
         match read_existing(&path) {
-            Restore::Rejected { reason, moved_to } => {
+            (StoredSnapshot::Unreadable(reason), moved_to) => {
                 assert!(reason.contains("map.snap"), "{reason}");
                 let moved = moved_to.unwrap();
                 assert!(moved.ends_with("map.snap.rejected"));

@@ -1,4 +1,4 @@
-//! A one-slot mailbox between the rgbd subscriber and the core loop: a new frame
+//! A one-slot mailbox between the rgbd subscriber and the node: a new frame
 //! replaces one not yet taken (counted as dropped), so a slow core always works on the
 //! newest frame and never builds a queue.
 

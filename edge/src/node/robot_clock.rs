@@ -1,37 +1,34 @@
-//! The robot's clock as the shell sees it. The core is driven by frame stamps (robot
-//! time); events between frames (replies, link changes, status ticks) are stamped with
-//! the last frame's stamp plus the wall time elapsed since that frame arrived.
+//! Robot time between frames. The core runs on frame stamps (robot time); inputs between
+//! frames (replies, link changes, ticks) are stamped with the last frame's stamp plus
+//! the clock time elapsed since that frame arrived.
 
-use std::time::Instant;
+use std::time::Duration;
 
 /// Robot-time estimate anchored at the last accepted frame.
 #[derive(Debug, Clone)]
 pub struct RobotClock {
-    started: Instant,
-    anchor: Option<(f64, Instant)>,
+    started: Duration,
+    anchor: Option<(f64, Duration)>,
 }
 
 impl RobotClock {
-    pub fn new(started: Instant) -> Self {
+    /// A clock whose robot time before any frame is the time since `started`.
+    pub fn new(started: Duration) -> Self {
         Self { started, anchor: None }
     }
 
     /// A frame stamped `stamp` (robot seconds) arrived at `arrived`.
-    pub fn anchor(&mut self, stamp: f64, arrived: Instant) {
+    pub fn anchor(&mut self, stamp: f64, arrived: Duration) {
         self.anchor = Some((stamp, arrived));
     }
 
-    /// Robot time at wall instant `at`: the last frame's stamp plus the wall time since it
+    /// Robot time at clock reading `at`: the last frame's stamp plus the time since it
     /// arrived; before any frame, the seconds since start.
-    pub fn at(&self, at: Instant) -> f64 {
+    pub fn at(&self, at: Duration) -> f64 {
         match self.anchor {
-            Some((stamp, arrived)) => stamp + at.saturating_duration_since(arrived).as_secs_f64(),
-            None => at.saturating_duration_since(self.started).as_secs_f64(),
+            Some((stamp, arrived)) => stamp + at.saturating_sub(arrived).as_secs_f64(),
+            None => at.saturating_sub(self.started).as_secs_f64(),
         }
-    }
-
-    pub fn now(&self) -> f64 {
-        self.at(Instant::now())
     }
 
     /// Stamp of the last accepted frame.
@@ -43,11 +40,10 @@ impl RobotClock {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::time::Duration;
 
     #[test]
     fn follows_the_last_frame() {
-        let t0 = Instant::now();
+        let t0 = Duration::from_secs(7);
         let mut clock = RobotClock::new(t0);
         assert_eq!(clock.at(t0 + Duration::from_millis(1500)), 1.5);
         assert_eq!(clock.last_stamp(), None);

@@ -2,12 +2,12 @@
 //! at most one line per kind per interval, with the number of lines left out.
 
 use std::collections::HashMap;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 #[derive(Debug)]
 pub struct WarnLimiter {
     interval: Duration,
-    kinds: HashMap<String, (Instant, u64)>,
+    kinds: HashMap<&'static str, (Duration, u64)>,
 }
 
 impl WarnLimiter {
@@ -15,15 +15,16 @@ impl WarnLimiter {
         Self { interval, kinds: HashMap::new() }
     }
 
-    /// `Some(suppressed since the last line)` when a line of `kind` may be logged now.
-    pub fn allow(&mut self, kind: &str, now: Instant) -> Option<u64> {
+    /// `Some(suppressed since the last line)` when a line of `kind` may be logged at
+    /// clock reading `now`.
+    pub fn allow(&mut self, kind: &'static str, now: Duration) -> Option<u64> {
         match self.kinds.get_mut(kind) {
             None => {
-                self.kinds.insert(kind.to_string(), (now, 0));
+                self.kinds.insert(kind, (now, 0));
                 Some(0)
             }
             Some((last, suppressed)) => {
-                if now.saturating_duration_since(*last) >= self.interval {
+                if now.saturating_sub(*last) >= self.interval {
                     *last = now;
                     Some(std::mem::take(suppressed))
                 } else {
@@ -41,13 +42,13 @@ mod tests {
 
     #[test]
     fn one_line_per_interval_with_the_count_left_out() {
-        let t0 = Instant::now();
+        let ms = Duration::from_millis;
         let mut limiter = WarnLimiter::new(Duration::from_secs(1));
-        assert_eq!(limiter.allow("a", t0), Some(0));
-        assert_eq!(limiter.allow("a", t0 + Duration::from_millis(10)), None);
-        assert_eq!(limiter.allow("a", t0 + Duration::from_millis(20)), None);
-        assert_eq!(limiter.allow("b", t0 + Duration::from_millis(30)), Some(0));
-        assert_eq!(limiter.allow("a", t0 + Duration::from_millis(1000)), Some(2));
-        assert_eq!(limiter.allow("a", t0 + Duration::from_millis(1500)), None);
+        assert_eq!(limiter.allow("a", ms(0)), Some(0));
+        assert_eq!(limiter.allow("a", ms(10)), None);
+        assert_eq!(limiter.allow("a", ms(20)), None);
+        assert_eq!(limiter.allow("b", ms(30)), Some(0));
+        assert_eq!(limiter.allow("a", ms(1000)), Some(2));
+        assert_eq!(limiter.allow("a", ms(1500)), None);
     }
 }

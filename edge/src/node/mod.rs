@@ -1,0 +1,30 @@
+//! The edge protocol as a library state machine with no I/O of its own: wire bytes,
+//! query outcomes, liveliness changes and ticks go in with their arrival times; actions
+//! (publish, query, write a snapshot) come out for a shell to carry out.
+
+pub mod action;
+pub mod config;
+pub mod edge_node;
+pub mod input;
+pub mod latest;
+pub mod payload_gate;
+pub mod query_replies;
+pub mod restore;
+pub mod robot_clock;
+pub mod timers;
+pub mod warn_limit;
+
+mod cloud_tokens;
+mod frame_input;
+mod query_input;
+mod status_output;
+
+pub use action::{Action, StatusShare, Topic};
+pub use config::{NodeConfig, Periods};
+pub use edge_node::EdgeNode;
+pub use input::{Input, QueryOutcome, SnapshotWrite};
+pub use latest::LatestSlot;
+pub use payload_gate::PayloadGate;
+pub use query_replies::ReplyCollector;
+pub use restore::{RestoreOutcome, StoredSnapshot, restore_stored};
+pub use robot_clock::RobotClock;

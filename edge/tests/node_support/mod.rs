@@ -1,0 +1,147 @@
+//! Helpers for driving the edge node in-process: small frames and reports, a node on a
+//! manual clock, and finders over the actions it returns.
+
+#![allow(dead_code)]
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use lac_edge::core::{Clock, EdgeConfig, EdgeCore, ManualClock};
+use lac_edge::node::{Action, EdgeNode, Input, NodeConfig, Periods, StatusShare, Topic};
+use lac_edge::perceive::LabelImageSegmenter;
+use lac_shared::{
+    CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Hazard, HazardReport, LabelImage,
+    Limits, Pose3, RgbdFrame,
+};
+
+pub fn ms(n: u64) -> Duration {
+    Duration::from_millis(n)
+}
+
+pub fn frame(robot_id: &str, seq: u64, stamp: f64) -> RgbdFrame {
+    let (w, h) = (32u32, 24u32);
+    // Optical frame (z forward, x right, y down) to base (x forward, z up).
+    let camera_to_base = Pose3 { translation: [0.2, 0.0, 0.4], rotation: [0.5, -0.5, 0.5, -0.5] };
+    RgbdFrame {
+        header: FrameHeader {
+            robot_id: robot_id.into(),
+            seq,
+            stamp,
+            intrinsics: CameraIntrinsics::from_hfov(w, h, 1.2),
+            camera_to_base,
+            base_in_world: Pose3::from_xyz_yaw(0.0, 0.0, 0.0, 0.0),
+        },
+        color: ColorImage::rgb8(w, h, vec![120; (w * h * 3) as usize]),
+        depth: DepthImage::millimetres(w, h, vec![1500; (w * h) as usize]),
+        labels: Some(LabelImage {
+            width: w,
+            height: h,
+            ids: vec![0; (w * h) as usize],
+            names: vec![],
+        }),
+        annotations: vec![],
+    }
+}
+
+pub fn frame_bytes(robot_id: &str, seq: u64, stamp: f64) -> Vec<u8> {
+    frame(robot_id, seq, stamp).encode().unwrap()
+}
+
+pub fn report(seq: u64, label: &str) -> HazardReport {
+    HazardReport {
+        robot_id: "go1".into(),
+        keyframe_seq: seq,
+        stamp: 0.0,
+        hazards: vec![Hazard { label: label.into(), anxiety: 2, reasoning: "may open".into() }],
+        source: "test".into(),
+        ..Default::default()
+    }
+}
+
+pub fn small_config() -> EdgeConfig {
+    let mut c = EdgeConfig::default();
+    c.map.width = 80;
+    c.map.height = 80;
+    c.controller.samples = 64;
+    c.controller.steps = 8;
+    c.cloud.query_timeout_s = 5.0;
+    c.cloud.retry_after_s = 2.0;
+    c.cloud.stale_after_s = 10.0;
+    c
+}
+
+pub fn periods() -> Periods {
+    Periods { status: ms(1000), snapshot: Some(ms(5000)), summary: Some(ms(10_000)) }
+}
+
+/// A node and the manual clock it runs on (starting at 100 s).
+pub struct Harness {
+    pub node: EdgeNode,
+    pub clock: Arc<ManualClock>,
+}
+
+impl Harness {
+    pub fn new(config: EdgeConfig, periods: Periods) -> Self {
+        let clock = Arc::new(ManualClock::new(Duration::from_secs(100)));
+        let core =
+            EdgeCore::with_clock(config, Box::new(LabelImageSegmenter::new()), clock.clone())
+                .unwrap();
+        let started = clock.now();
+        let node = EdgeNode::new(core, NodeConfig::new(Limits::default(), periods), started);
+        Self { node, clock }
+    }
+
+    pub fn default() -> Self {
+        Self::new(small_config(), periods())
+    }
+
+    /// A frame arriving now; the actions, then the outputs reported as sent.
+    pub fn frame(&mut self, seq: u64, stamp: f64) -> Vec<Action> {
+        let bytes = frame_bytes("go1", seq, stamp);
+        let now = self.clock.now();
+        let actions =
+            self.node.handle(Input::Frame { payload: &bytes, arrived_at: now, dropped_before: 0 });
+        self.node.handle(Input::ActionsDone);
+        actions
+    }
+
+    /// The clock reading now.
+    pub fn now(&self) -> Duration {
+        self.clock.now()
+    }
+
+    pub fn counter(&self, name: &str) -> u64 {
+        self.node.status().counters.get(name).copied().unwrap_or(0)
+    }
+}
+
+pub fn published(actions: &[Action], topic: Topic) -> Option<&[u8]> {
+    actions.iter().find_map(|a| match a {
+        Action::Publish { topic: t, payload } if *t == topic => Some(payload.as_slice()),
+        _ => None,
+    })
+}
+
+pub fn topics(actions: &[Action]) -> Vec<Topic> {
+    actions
+        .iter()
+        .filter_map(|a| match a {
+            Action::Publish { topic, .. } => Some(*topic),
+            _ => None,
+        })
+        .collect()
+}
+
+pub fn keyframe_query(actions: &[Action]) -> Option<u64> {
+    actions.iter().find_map(|a| match a {
+        Action::SendKeyframeQuery { seq, .. } => Some(*seq),
+        _ => None,
+    })
+}
+
+pub fn shared_status(actions: &[Action]) -> Option<&StatusShare> {
+    actions.iter().find_map(|a| match a {
+        Action::ShareStatus(share) => Some(share.as_ref()),
+        _ => None,
+    })
+}
