@@ -2,8 +2,6 @@
 //! Each variant names the message, field or envelope part that was wrong, so a rejected
 //! frame can be logged and counted without guessing.
 
-use crate::report::ReportError;
-
 /// Why a wire message could not be encoded, decoded or accepted.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum WireError {
@@ -98,4 +96,15 @@ impl WireError {
             _ => None,
         }
     }
+}
+
+/// Why a hazard report was rejected; names the offending field.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum ReportError {
+    #[error("hazard report is {size} bytes, limit {limit}")]
+    TooLarge { size: usize, limit: usize },
+    #[error("hazard report is not valid JSON: {0}")]
+    Json(String),
+    #[error("hazard report field `{field}` is invalid: {reason}")]
+    Field { field: String, reason: String },
 }

@@ -1,6 +1,7 @@
 //! Types every LaC process agrees on: the wire messages exchanged over zenoh, their
 //! codecs and size limits, the key expressions, and configuration shared by edge,
-//! cloud and simulator. Nothing here performs I/O beyond encoding and decoding.
+//! cloud and simulator. Nothing here performs I/O beyond encoding and decoding, except
+//! the opt-in `process` module.
 //!
 //! # The wire
 //!
@@ -77,6 +78,9 @@
 //! - `zenoh`: `ZenohSettings::to_config` builds a `zenoh::Config` (zenoh 1.x, tcp
 //!   transport only).
 //! - `zenoh-tls`: adds zenoh's TLS transport.
+//! - `process`: [`process`], what every binary shares around its work (logging set-up,
+//!   shutdown signals, warning throttling, opening the zenoh session); the one module
+//!   here that touches the process and the network.
 //!
 //! ```
 //! use lac_shared::{Limits, VelocityCommand};
@@ -102,14 +106,17 @@ pub mod keyframe;
 pub mod keys;
 pub mod label;
 pub mod limits;
+#[cfg(feature = "process")]
+pub mod process;
 pub mod report;
 pub mod status;
 pub mod zenoh_config;
 
 pub use cmd::VelocityCommand;
 pub use codec::{AnyBinary, BinaryMessage, FORMAT_VERSION, JsonMessage, MessageKind};
+pub use config_keys::{Renamed, RenamedKeyError, check_renamed};
 pub use costmap::CostMapMsg;
-pub use error::WireError;
+pub use error::{ReportError, WireError};
 pub use frame::{
     Annotation, ColorEncoding, ColorImage, DepthData, DepthImage, FrameHeader, InstanceLabel,
     LabelImage, RgbdFrame,
@@ -118,10 +125,9 @@ pub use geometry::{CameraIntrinsics, Pose2, Pose3};
 pub use goal::Goal;
 pub use hazards::ActiveHazards;
 pub use keyframe::KeyframeRequest;
-pub use label::{HazardLabel, MAX_LABEL_CHARS, normalize_label};
-pub use config_keys::{Renamed, RenamedKeyError, check_renamed};
 pub use keys::{KeyError, KeySpace, ParsedKey, RobotId, RobotTopic};
+pub use label::{HazardLabel, MAX_LABEL_CHARS, normalize_label};
 pub use limits::Limits;
-pub use report::{Hazard, HazardReport, ReportError};
+pub use report::{Hazard, HazardReport};
 pub use status::{CloudLink, EdgeStatus, MapSummary};
 pub use zenoh_config::{ConfigError, ZenohMode, ZenohSettings};

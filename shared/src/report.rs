@@ -2,7 +2,7 @@
 //! One report lists the hazardous objects of one keyframe with their anxiety (1..3).
 
 use crate::codec::{FORMAT_VERSION, JsonMessage};
-use crate::error::WireError;
+use crate::error::{ReportError, WireError};
 use crate::limits::Limits;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -51,17 +51,6 @@ pub struct HazardReport {
     /// Latency per stage in milliseconds.
     #[serde(default)]
     pub latency_ms: BTreeMap<String, f64>,
-}
-
-/// Why a hazard report was rejected; names the offending field.
-#[derive(Debug, Clone, thiserror::Error, PartialEq)]
-pub enum ReportError {
-    #[error("hazard report is {size} bytes, limit {limit}")]
-    TooLarge { size: usize, limit: usize },
-    #[error("hazard report is not valid JSON: {0}")]
-    Json(String),
-    #[error("hazard report field `{field}` is invalid: {reason}")]
-    Field { field: String, reason: String },
 }
 
 impl HazardReport {
