@@ -2,15 +2,18 @@
 //! fusion `M = max(obstacle, hazard cost, experience)`. Each update reports the region
 //! it changed and only that region (grown by the kernel reach) is recomputed.
 
+use super::anxiety::Anxiety;
 use super::config::{ForgettingPolicy, MapConfig};
+use super::depth_frame::DepthFrame;
 use super::error::MapError;
 use super::experience::{EventGaussian, ExperienceLayer};
 use super::grid::{CellRect, GridGeometry, dense};
 use super::hazard::{HazardLayer, LabelTable};
 use super::inflation::Inflation;
+use super::masks::HazardMasks;
 use super::obstacle::{ObstacleLayer, walk_ray};
 use super::prior::PriorMap;
-use super::projection::{Anxiety, DepthFrame, FrameObservation, HazardMasks, Projector};
+use super::projection::{FrameObservation, Projector};
 use super::propagate::{PropagationStats, Propagator};
 use super::snapshot::MapSnapshot;
 

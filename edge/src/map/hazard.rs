@@ -4,9 +4,12 @@
 
 use std::collections::HashMap;
 
+use lac_shared::normalize_label;
+
+use super::anxiety::Anxiety;
 use super::config::{ForgettingPolicy, HazardConfig};
 use super::grid::{CellRect, dense};
-use super::projection::{Anxiety, HazardHit};
+use super::projection::HazardHit;
 
 /// No label in a cell.
 pub const NO_LABEL: u16 = u16::MAX;
@@ -19,7 +22,7 @@ pub struct LabelTable {
 }
 
 impl LabelTable {
-    /// Id of `label` (normalised: trimmed, lower case, single spaces), adding it if new.
+    /// Id of `label` (normalised with [`normalize_label`]), adding it if new.
     pub fn intern(&mut self, label: &str) -> u16 {
         let key = normalize_label(label);
         if let Some(&id) = self.ids.get(&key) {
@@ -44,11 +47,6 @@ impl LabelTable {
     pub fn names(&self) -> &[String] {
         &self.names
     }
-}
-
-/// Lower-cases, trims and collapses whitespace.
-pub fn normalize_label(label: &str) -> String {
-    label.split_whitespace().collect::<Vec<_>>().join(" ").to_lowercase()
 }
 
 /// Dense per-cell hazard state of the window.

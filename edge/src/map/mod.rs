@@ -2,7 +2,9 @@
 //! and experience layers, Gaussian propagation of anxiety into cost, and fusion into
 //! the navigation map, all with bounded incremental updates on dense arrays.
 
+pub mod anxiety;
 pub mod config;
+pub mod depth_frame;
 pub mod edt;
 pub mod engine;
 pub mod error;
@@ -11,6 +13,7 @@ pub mod export;
 pub mod grid;
 pub mod hazard;
 pub mod inflation;
+pub mod masks;
 pub mod obstacle;
 pub mod prior;
 pub mod projection;
@@ -19,17 +22,17 @@ mod projection_pass;
 pub mod propagate;
 pub mod snapshot;
 
+pub use anxiety::Anxiety;
 pub use config::{
     ForgettingPolicy, GaussianConfig, HazardConfig, MapConfig, PropagationAlgorithm, SigmaMethod,
 };
+pub use depth_frame::{DepthFrame, DepthPixels, PinholeIntrinsics};
 pub use engine::{CostMapEngine, UpdateSummary};
 pub use error::MapError;
 pub use experience::EventGaussian;
 pub use grid::{CellRect, GridGeometry};
 pub use hazard::{LabelTable, NO_LABEL};
 pub use inflation::InflationConfig;
+pub use masks::{HazardMasks, MaskedHazard};
 pub use prior::PriorMap;
-pub use projection::{
-    Anxiety, DepthFrame, DepthPixels, HazardMasks, MaskedHazard, PinholeIntrinsics,
-};
 pub use snapshot::MapSnapshot;

@@ -5,7 +5,8 @@
 
 use std::ops::Range;
 
-use super::projection::{HazardMasks, PinholeIntrinsics};
+use super::depth_frame::PinholeIntrinsics;
+use super::masks::HazardMasks;
 
 /// `PixelPoint::flags`: the point is a ray end within obstacle range.
 pub const RAY_END: u8 = 1;

@@ -11,6 +11,8 @@
 
 use std::collections::{BTreeSet, HashSet};
 
+use lac_shared::normalize_label;
+
 /// Words that carry no identity.
 const STOPWORDS: &[&str] = &["a", "an", "the", "some", "of", "its", "their", "this", "that"];
 /// Words that join two objects into one compound hazard.
@@ -18,10 +20,10 @@ const RELATIONS: &[&str] = &[
     "with", "on", "holding", "carrying", "near", "beside", "and", "in", "under", "behind", "next",
 ];
 
-/// Content words of a label: lower case, no stopwords, simple plurals made singular.
+/// Content words of a label: the words of its normal form ([`normalize_label`]) split at
+/// anything not alphanumeric, no stopwords, simple plurals made singular.
 pub fn content_words(label: &str) -> Vec<String> {
-    label
-        .to_lowercase()
+    normalize_label(label)
         .split(|c: char| !c.is_alphanumeric())
         .filter(|w| !w.is_empty() && !STOPWORDS.contains(w))
         .map(singular)

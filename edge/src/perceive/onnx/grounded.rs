@@ -195,7 +195,7 @@ impl Segmenter for GroundedSegmenter {
         let mut labels: Vec<String> = Vec::new();
         let mut queries: Vec<HazardQuery> = Vec::new();
         for q in hazards {
-            let key = q.label.trim().to_lowercase();
+            let key = lac_shared::normalize_label(&q.label);
             if key.is_empty() {
                 continue;
             }

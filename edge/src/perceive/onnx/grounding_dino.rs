@@ -49,7 +49,7 @@ pub fn caption_text(labels: &[String]) -> (String, Vec<Range<usize>>) {
             text.push_str(" . ");
         }
         let start = text.len();
-        text.push_str(&label.trim().to_lowercase());
+        text.push_str(&lac_shared::normalize_label(label));
         ranges.push(start..text.len());
     }
     text.push_str(" .");

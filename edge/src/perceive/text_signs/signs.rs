@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use lac_shared::RgbdFrame;
+use lac_shared::{RgbdFrame, normalize_label};
 use serde::{Deserialize, Serialize};
 
 use super::det::{DetectorConfig, TextDetector};
@@ -258,7 +258,7 @@ impl SignReader {
         }
         let w = words(&sign.text);
         self.config.hazard_phrases.iter().any(|p| contains_phrase(&w, p)).then(|| {
-            (format!("{} sign", sign.text.to_lowercase()), Anxiety::Level(self.config.anxiety))
+            (normalize_label(&format!("{} sign", sign.text)), Anxiety::Level(self.config.anxiety))
         })
     }
 }
