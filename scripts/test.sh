@@ -1,41 +1,72 @@
 #!/usr/bin/env bash
 # Runs every LaC test on a fresh machine: installs what the tests need (a Python
 # virtual environment with the pinned ONNX Runtime wheel, Debian packages for the
-# browser test), checks formatting and lints, then runs the whole test suite.
-set -euo pipefail
+# browser test and the images' healthchecks), checks formatting and lints, runs the
+# whole test suite, then the compose fault-injection tests. Every step runs even when
+# an earlier one failed; the last line is `all: N passed, M failed` and the exit status
+# is non-zero when anything failed.
+#
+#   bash scripts/test.sh                 # everything
+#   bash scripts/test.sh -p lac-shared   # arguments go to `cargo test` (CI passes none)
+#
+# LAC_SKIP_COMPOSE=1 leaves out the compose tests.
+set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 # shellcheck source=scripts/env.sh
 source scripts/env.sh
 
 step() { printf '\n==> %s\n' "$*"; }
+failed_steps=()
+# Runs a step; a failure is recorded and the script goes on.
+run_step() {
+  local name=$1
+  shift
+  step "$name"
+  if ! "$@"; then
+    failed_steps+=("$name")
+    echo "!! step failed: $name"
+  fi
+}
+
+# Each component is checked on its own: one installed is not both.
+ensure_components() {
+  cargo fmt --version >/dev/null 2>&1 || rustup component add rustfmt || return 1
+  cargo clippy --version >/dev/null 2>&1 || rustup component add clippy || return 1
+  cargo fmt --version && cargo clippy --version
+}
+
+# `cargo test` with its output kept for the summary; the exit status is cargo's.
+cargo_tests() {
+  mkdir -p "$ROOT/target"
+  cargo test --workspace --locked --no-fail-fast "$@" 2>&1 | tee "$ROOT/target/test-output.txt"
+  return "${PIPESTATUS[0]}"
+}
+
+compose_tests() {
+  tests/compose/run.sh 2>&1 | tee "$ROOT/target/compose-output.txt"
+  return "${PIPESTATUS[0]}"
+}
 
 step "toolchain"
 cargo --version
-rustup component list --installed 2>/dev/null | grep -Eq '^(rustfmt|clippy)' || rustup component add rustfmt clippy
+run_step "rustfmt and clippy" ensure_components
+run_step "python environment ($LAC_VENV)" scripts/setup-python.sh
+# setup-python.sh installed the wheel: find its library now.
+source scripts/env.sh
+run_step "system packages" scripts/setup-system.sh
+run_step "cargo fmt --check" cargo fmt --all -- --check
+run_step "cargo clippy --all-targets -- -D warnings" \
+  cargo clippy --workspace --all-targets --locked -- -D warnings
+run_step "cargo test" cargo_tests "$@"
 
-step "python environment ($LAC_VENV)"
-scripts/setup-python.sh
+read -r total_passed total_failed < <(
+  grep -Eo 'test result: [A-Za-z]+\. [0-9]+ passed; [0-9]+ failed' "$ROOT/target/test-output.txt" 2>/dev/null |
+    awk '{p+=$4; f+=$6} END {print p+0, f+0}'
+)
 
-step "system packages"
-scripts/setup-system.sh
-
-step "cargo fmt --check"
-cargo fmt --all -- --check
-
-step "cargo clippy --all-targets -- -D warnings"
-cargo clippy --workspace --all-targets --locked -- -D warnings
-
-step "cargo test"
-cargo test --workspace --locked --no-fail-fast 2>&1 | tee "$ROOT/target/test-output.txt"
-status=${PIPESTATUS[0]}
-passed=$(grep -Eo 'test result: [A-Za-z]+\. [0-9]+ passed; [0-9]+ failed' "$ROOT/target/test-output.txt" | awk '{p+=$4; f+=$6} END {print p+0, f+0}')
-read -r total_passed total_failed <<<"$passed"
-
-if [ -x tests/compose/run.sh ]; then
-  step "compose fault-injection tests"
-  tests/compose/run.sh 2>&1 | tee "$ROOT/target/compose-output.txt"
-  [ "${PIPESTATUS[0]}" = 0 ] || status=1
+if [ "${LAC_SKIP_COMPOSE:-0}" != 1 ] && [ -x tests/compose/run.sh ]; then
+  run_step "compose fault-injection tests" compose_tests
   # The compose line (`compose: N passed, M failed`) joins the totals; a skip adds none.
   if compose=$(grep -Eo '^compose: [0-9]+ passed, [0-9]+ failed' "$ROOT/target/compose-output.txt"); then
     read -r compose_passed compose_failed <<<"$(awk '{print $2, $4}' <<<"$compose")"
@@ -45,5 +76,8 @@ if [ -x tests/compose/run.sh ]; then
 fi
 
 echo
+if [ ${#failed_steps[@]} -gt 0 ]; then
+  echo "failed steps: ${failed_steps[*]}"
+fi
 echo "all: ${total_passed} passed, ${total_failed} failed"
-exit "$status"
+[ ${#failed_steps[@]} -eq 0 ] && [ "$total_failed" -eq 0 ]

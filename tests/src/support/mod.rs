@@ -1,0 +1,6 @@
+//! The helper modules behind the crate's root re-exports.
+
+pub mod http;
+pub mod ports;
+pub mod process;
+pub mod wait;
