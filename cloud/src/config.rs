@@ -1,11 +1,14 @@
 //! The `cloud.toml` configuration: zenoh session and key prefix, HTTP server, report
 //! log, VLM endpoint, reasoning backend and its settings, wire limits. Every key is
-//! optional; the defaults are the paper's and a local, safe deployment's.
+//! optional; the defaults are the paper's and a local, safe deployment's. Durations are
+//! seconds (`_s`, f64); a key that was renamed is rejected with its new name.
 
 use crate::reason::{OpenAiSettings, OracleSettings, ReplaySettings};
+use crate::seconds::{check_s, millis_s};
+use crate::state::FleetLimits;
 use crate::store::StoreSettings;
 use crate::vlm::VlmSettings;
-use lac_shared::{KeySpace, Limits, ZenohSettings};
+use lac_shared::{KeySpace, Limits, Renamed, ZenohSettings};
 use serde::{Deserialize, Serialize};
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -76,15 +79,72 @@ impl Default for HttpSettings {
 pub struct ServiceSettings {
     /// Id of this cloud instance, in its liveliness key `lac/health/cloud/{id}`.
     pub cloud_id: String,
-    /// How long shutdown waits for running cycles before leaving.
-    pub shutdown_grace_ms: u64,
-    /// A robot is shown online this long after it was last heard from.
-    pub link_timeout_ms: u64,
+    /// How long shutdown waits for running cycles before leaving, seconds.
+    pub shutdown_grace_s: f64,
+    /// A robot is shown online this long after it was last heard from, seconds.
+    pub link_timeout_s: f64,
+    /// A robot not heard from for this long is forgotten (its image, cost map, status), seconds.
+    pub robot_idle_evict_s: f64,
+    /// Most robots tracked at once; a new robot past this is refused until one is evicted.
+    pub max_robots: usize,
 }
 
 impl Default for ServiceSettings {
     fn default() -> Self {
-        Self { cloud_id: "cloud".into(), shutdown_grace_ms: 10_000, link_timeout_ms: 10_000 }
+        Self {
+            cloud_id: "cloud".into(),
+            shutdown_grace_s: 10.0,
+            link_timeout_s: 10.0,
+            robot_idle_evict_s: 600.0,
+            max_robots: 1024,
+        }
+    }
+}
+
+impl ServiceSettings {
+    /// The per-robot bounds of the fleet state and the scheduler.
+    pub fn fleet_limits(&self) -> FleetLimits {
+        FleetLimits {
+            link_timeout_ms: millis_s(self.link_timeout_s),
+            idle_evict_ms: millis_s(self.robot_idle_evict_s),
+            max_robots: self.max_robots,
+        }
+    }
+}
+
+/// Keys renamed since earlier releases: an old spelling is an error naming the new one.
+pub const RENAMED_KEYS: &[Renamed] = &[
+    Renamed { old: "keys.prefix", new: "key_prefix" },
+    Renamed { old: "keys", new: "key_prefix" },
+    Renamed { old: "service.shutdown_grace_ms", new: "service.shutdown_grace_s" },
+    Renamed { old: "service.link_timeout_ms", new: "service.link_timeout_s" },
+    Renamed { old: "vlm.connect_timeout_ms", new: "vlm.connect_timeout_s" },
+    Renamed { old: "vlm.request_timeout_ms", new: "vlm.request_timeout_s" },
+    Renamed { old: "vlm.retry.initial_backoff_ms", new: "vlm.retry.initial_backoff_s" },
+    Renamed { old: "vlm.retry.max_backoff_ms", new: "vlm.retry.max_backoff_s" },
+    Renamed { old: "vlm.retry.max_retry_after_ms", new: "vlm.retry.max_retry_after_s" },
+    Renamed {
+        old: "reasoning.scene_oracle.reasoner_latency_ms",
+        new: "reasoning.scene_oracle.reasoner_latency_s",
+    },
+    Renamed {
+        old: "reasoning.scene_oracle.evaluator_latency_ms",
+        new: "reasoning.scene_oracle.evaluator_latency_s",
+    },
+];
+
+/// The top-level `key_prefix = "lac"` as a [`KeySpace`].
+mod key_prefix {
+    use lac_shared::KeySpace;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(keys: &KeySpace, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(keys.prefix())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<KeySpace, D::Error> {
+        let prefix = String::deserialize(deserializer)?;
+        KeySpace::new(prefix).map_err(serde::de::Error::custom)
     }
 }
 
@@ -92,9 +152,11 @@ impl Default for ServiceSettings {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CloudConfig {
+    /// Every key lives under `{key_prefix}/...` (top-level `key_prefix`, default `lac`).
+    #[serde(rename = "key_prefix", with = "key_prefix")]
+    pub keys: KeySpace,
     pub service: ServiceSettings,
     pub zenoh: ZenohSettings,
-    pub keys: KeySpace,
     pub limits: Limits,
     pub http: HttpSettings,
     pub store: StoreSettings,
@@ -135,8 +197,12 @@ impl CloudConfig {
 
     /// Parses TOML text (relative paths stay relative to the working directory).
     pub fn parse(text: &str) -> Result<Self, ConfigFileError> {
-        let config: Self = toml::from_str(text)
-            .map_err(|e| ConfigFileError::Parse { path: PathBuf::new(), message: e.to_string() })?;
+        let parse_error =
+            |message: String| ConfigFileError::Parse { path: PathBuf::new(), message };
+        let table: toml::Table =
+            text.parse().map_err(|e: toml::de::Error| parse_error(e.to_string()))?;
+        lac_shared::check_renamed(&table, RENAMED_KEYS).map_err(|e| parse_error(e.to_string()))?;
+        let config: Self = toml::from_str(text).map_err(|e| parse_error(e.to_string()))?;
         config.validate()?;
         Ok(config)
     }
@@ -151,6 +217,29 @@ impl CloudConfig {
         self.zenoh.validate().map_err(|e| ConfigFileError::Invalid(e.to_string()))?;
         lac_shared::keys::validate_id(&self.service.cloud_id)
             .map_err(|e| ConfigFileError::Invalid(format!("service.cloud_id: {e}")))?;
+        for (key, seconds) in [
+            ("service.shutdown_grace_s", self.service.shutdown_grace_s),
+            ("service.link_timeout_s", self.service.link_timeout_s),
+            ("service.robot_idle_evict_s", self.service.robot_idle_evict_s),
+            ("vlm.connect_timeout_s", self.vlm.connect_timeout_s),
+            ("vlm.request_timeout_s", self.vlm.request_timeout_s),
+            ("vlm.retry.initial_backoff_s", self.vlm.retry.initial_backoff_s),
+            ("vlm.retry.max_backoff_s", self.vlm.retry.max_backoff_s),
+            ("vlm.retry.max_retry_after_s", self.vlm.retry.max_retry_after_s),
+            (
+                "reasoning.scene_oracle.reasoner_latency_s",
+                self.reasoning.scene_oracle.reasoner_latency_s,
+            ),
+            (
+                "reasoning.scene_oracle.evaluator_latency_s",
+                self.reasoning.scene_oracle.evaluator_latency_s,
+            ),
+        ] {
+            check_s(key, seconds).map_err(ConfigFileError::Invalid)?;
+        }
+        if self.service.max_robots == 0 {
+            return invalid("service.max_robots must be at least 1".into());
+        }
         if self.vlm.max_concurrent_requests == 0 {
             return invalid("vlm.max_concurrent_requests must be at least 1".into());
         }
@@ -207,5 +296,54 @@ mod tests {
         assert!(err.contains("reasoning.replay.file"), "{err}");
         let err = CloudConfig::parse("[service]\ncloud_id = \"a/b\"").unwrap_err().to_string();
         assert!(err.contains("cloud_id"), "{err}");
+        let err = CloudConfig::parse("[vlm]\nrequest_timeout_s = -1.0").unwrap_err().to_string();
+        assert!(err.contains("vlm.request_timeout_s"), "{err}");
+        let err = CloudConfig::parse("[service]\nmax_robots = 0").unwrap_err().to_string();
+        assert!(err.contains("service.max_robots"), "{err}");
+        let err = CloudConfig::parse("key_prefix = \"a//b\"").unwrap_err().to_string();
+        assert!(err.contains("key_prefix"), "{err}");
+    }
+
+    #[test]
+    fn renamed_keys_name_their_new_spelling() {
+        for (old, new) in [
+            ("[keys]\nprefix = \"lac\"", "key_prefix"),
+            ("[service]\nshutdown_grace_ms = 100", "service.shutdown_grace_s"),
+            ("[service]\nlink_timeout_ms = 100", "service.link_timeout_s"),
+            ("[vlm]\nconnect_timeout_ms = 100", "vlm.connect_timeout_s"),
+            ("[vlm]\nrequest_timeout_ms = 100", "vlm.request_timeout_s"),
+            ("[vlm.retry]\ninitial_backoff_ms = 100", "vlm.retry.initial_backoff_s"),
+            ("[vlm.retry]\nmax_backoff_ms = 100", "vlm.retry.max_backoff_s"),
+            ("[vlm.retry]\nmax_retry_after_ms = 100", "vlm.retry.max_retry_after_s"),
+            (
+                "[reasoning.scene_oracle]\nreasoner_latency_ms = 1.0",
+                "reasoning.scene_oracle.reasoner_latency_s",
+            ),
+            (
+                "[reasoning.scene_oracle]\nevaluator_latency_ms = 1.0",
+                "reasoning.scene_oracle.evaluator_latency_s",
+            ),
+        ] {
+            let err = CloudConfig::parse(old).unwrap_err().to_string();
+            assert!(err.contains(&format!("was renamed to `{new}`")), "{old}: {err}");
+        }
+    }
+
+    #[test]
+    fn new_spellings_are_read() {
+        let config = CloudConfig::parse(
+            "key_prefix = \"site1/lac\"\n[service]\nlink_timeout_s = 2.5\nrobot_idle_evict_s = 30.0\nmax_robots = 8\n[vlm]\nrequest_timeout_s = 1.5\n[reasoning.scene_oracle]\nreasoner_latency_s = 0.3\n",
+        )
+        .unwrap();
+        assert_eq!(config.keys.prefix(), "site1/lac");
+        assert_eq!(
+            config.service.fleet_limits(),
+            FleetLimits { link_timeout_ms: 2_500, idle_evict_ms: 30_000, max_robots: 8 }
+        );
+        assert_eq!(config.vlm.request_timeout_s, 1.5);
+        assert_eq!(config.reasoning.scene_oracle.reasoner_latency_s, 0.3);
+        // The defaults of the new keys.
+        let defaults = CloudConfig::default().service;
+        assert_eq!((defaults.robot_idle_evict_s, defaults.max_robots), (600.0, 1024));
     }
 }

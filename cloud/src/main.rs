@@ -157,8 +157,9 @@ async fn reason_once(
     keyframe
         .validate(&config.limits)
         .with_context(|| format!("{} is not a usable keyframe", image.display()))?;
-    let fleet = Arc::new(FleetState::new(config.service.link_timeout_ms));
-    let backend = build_backend(&config, Arc::new(Metrics::new()), fleet)?;
+    let metrics = Arc::new(Metrics::new());
+    let fleet = Arc::new(FleetState::new(config.service.fleet_limits(), metrics.clone()));
+    let backend = build_backend(&config, metrics, fleet)?;
     Ok(backend.reason(&keyframe).await?)
 }
 

@@ -1,5 +1,6 @@
 //! Prometheus metrics of the cloud: reasoning cycles by outcome, latency per stage,
-//! VLM attempts and retries, parse failures, in-flight work, superseded keyframes.
+//! VLM attempts and retries, parse failures, in-flight work, superseded keyframes,
+//! tracked robots with their evictions and refusals.
 //! `GET /metrics` serves [`Metrics::encode`].
 
 use prometheus_client::encoding::EncodeLabelSet;
@@ -55,6 +56,12 @@ pub struct Metrics {
     /// Reports and failures appended to the durable log; write errors.
     pub stored: Counter,
     pub store_errors: Counter,
+    /// Robots the fleet state tracks now.
+    pub robots_tracked: Gauge,
+    /// Robots forgotten after being idle for `service.robot_idle_evict_s`.
+    pub robots_evicted: Counter,
+    /// Messages of new robots refused because `service.max_robots` were tracked.
+    pub robots_refused: Counter,
 }
 
 impl Default for Metrics {
@@ -80,6 +87,9 @@ impl Metrics {
         let rejected_queries = Family::<ReasonLabels, Counter>::default();
         let stored = Counter::default();
         let store_errors = Counter::default();
+        let robots_tracked = Gauge::default();
+        let robots_evicted = Counter::default();
+        let robots_refused = Counter::default();
         registry.register(
             "cycles",
             "Reasoning cycles by backend and outcome",
@@ -111,6 +121,17 @@ impl Metrics {
         );
         registry.register("stored_records", "Records appended to the report log", stored.clone());
         registry.register("store_errors", "Report log write errors", store_errors.clone());
+        registry.register("robots_tracked", "Robots tracked now", robots_tracked.clone());
+        registry.register(
+            "robots_evicted",
+            "Robots forgotten after being idle too long",
+            robots_evicted.clone(),
+        );
+        registry.register(
+            "robots_refused",
+            "Messages of new robots refused at the tracked-robot cap",
+            robots_refused.clone(),
+        );
         Self {
             registry,
             cycles: metrics_cycles,
@@ -124,6 +145,9 @@ impl Metrics {
             rejected_queries,
             stored,
             store_errors,
+            robots_tracked,
+            robots_evicted,
+            robots_refused,
         }
     }
 

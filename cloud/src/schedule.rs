@@ -1,6 +1,7 @@
 //! Per-robot scheduling of reasoning cycles: at most one cycle in flight per robot, one
 //! keyframe waiting behind it, and a newer keyframe replacing a waiting older one (the
-//! replaced query is answered with `Superseded`). Robots run concurrently.
+//! replaced query is answered with `Superseded`). Robots run concurrently; at most
+//! `max_robots` robots hold a slot at once, a further robot is refused (`TooManyRobots`).
 
 use crate::metrics::Metrics;
 use crate::reason::{BoxFuture, ReasonError, Reasoner};
@@ -42,31 +43,45 @@ pub struct Scheduler {
     metrics: Arc<Metrics>,
     slots: Mutex<HashMap<String, Slot>>,
     running: watch::Sender<usize>,
+    max_robots: usize,
 }
 
 impl Scheduler {
+    /// A scheduler with no observer and no cap on robots.
     pub fn new(backend: Arc<dyn Reasoner>, metrics: Arc<Metrics>) -> Arc<Self> {
-        Arc::new(Self {
-            backend,
-            observer: None,
-            metrics,
-            slots: Mutex::new(HashMap::new()),
-            running: watch::Sender::new(0),
-        })
+        Self::build(backend, metrics, None, usize::MAX)
     }
 
+    /// A scheduler telling `observer` about every cycle, serving at most `max_robots`
+    /// robots at once.
     pub fn with_observer(
         backend: Arc<dyn Reasoner>,
         metrics: Arc<Metrics>,
         observer: Arc<dyn CycleObserver>,
+        max_robots: usize,
+    ) -> Arc<Self> {
+        Self::build(backend, metrics, Some(observer), max_robots)
+    }
+
+    fn build(
+        backend: Arc<dyn Reasoner>,
+        metrics: Arc<Metrics>,
+        observer: Option<Arc<dyn CycleObserver>>,
+        max_robots: usize,
     ) -> Arc<Self> {
         Arc::new(Self {
             backend,
-            observer: Some(observer),
+            observer,
             metrics,
             slots: Mutex::new(HashMap::new()),
             running: watch::Sender::new(0),
+            max_robots,
         })
+    }
+
+    /// Robots holding a slot now (a cycle running, maybe one waiting).
+    pub fn tracked_robots(&self) -> usize {
+        self.slots.lock().unwrap_or_else(|p| p.into_inner()).len()
     }
 
     pub fn source(&self) -> &str {
@@ -82,7 +97,7 @@ impl Scheduler {
     ) -> Result<HazardReport, ReasonError> {
         let (reply, answer) = oneshot::channel();
         let pending = Pending { keyframe: Arc::new(keyframe), reply, queued_at: Instant::now() };
-        if let Some(start) = self.enqueue(pending) {
+        if let Some(start) = self.enqueue(pending)? {
             let this = self.clone();
             tokio::spawn(async move { this.drive(start).await });
         }
@@ -90,13 +105,23 @@ impl Scheduler {
     }
 
     /// Puts a keyframe in its robot's slot; returns it when it can start right away.
-    fn enqueue(&self, pending: Pending) -> Option<Pending> {
+    /// A new robot past `max_robots` is refused.
+    fn enqueue(&self, pending: Pending) -> Result<Option<Pending>, ReasonError> {
         let mut slots = self.slots.lock().unwrap_or_else(|p| p.into_inner());
-        let slot = slots.entry(pending.keyframe.robot_id.clone()).or_default();
+        let robot_id = &pending.keyframe.robot_id;
+        if !slots.contains_key(robot_id) && slots.len() >= self.max_robots {
+            self.metrics.robots_refused.inc();
+            self.metrics.cycle(self.backend.source(), "refused");
+            return Err(ReasonError::TooManyRobots {
+                robot_id: robot_id.clone(),
+                max_robots: self.max_robots,
+            });
+        }
+        let slot = slots.entry(robot_id.clone()).or_default();
         if !slot.running {
             slot.running = true;
             self.running.send_modify(|n| *n += 1);
-            return Some(pending);
+            return Ok(Some(pending));
         }
         let seq = pending.keyframe.seq;
         match slot.waiting.take() {
@@ -112,7 +137,7 @@ impl Scheduler {
             }
             None => slot.waiting = Some(pending),
         }
-        None
+        Ok(None)
     }
 
     fn supersede(&self, pending: Pending, by_seq: u64) {
@@ -309,6 +334,31 @@ mod tests {
         backend.gate.add_permits(1);
         assert!(scheduler.submit(kf("r0", 2)).await.is_ok());
         assert!(scheduler.drain(Duration::from_secs(1)).await);
+    }
+
+    #[tokio::test]
+    async fn robots_past_the_cap_are_refused_until_a_slot_frees() {
+        let backend = Gated::new();
+        let metrics = Arc::new(Metrics::new());
+        let scheduler = Scheduler::build(backend.clone(), metrics.clone(), None, 2);
+        let spawn = |robot: &'static str| {
+            let s = scheduler.clone();
+            tokio::spawn(async move { s.submit(kf(robot, 1)).await })
+        };
+        let a = spawn("a");
+        let b = spawn("b");
+        settle().await;
+        assert_eq!(scheduler.tracked_robots(), 2);
+        assert_eq!(
+            scheduler.submit(kf("c", 1)).await,
+            Err(ReasonError::TooManyRobots { robot_id: "c".into(), max_robots: 2 })
+        );
+        backend.gate.add_permits(2);
+        assert!(a.await.unwrap().is_ok() && b.await.unwrap().is_ok());
+        assert_eq!(scheduler.tracked_robots(), 0);
+        backend.gate.add_permits(1);
+        assert!(scheduler.submit(kf("c", 1)).await.is_ok());
+        assert!(metrics.encode().contains("lac_cloud_robots_refused_total 1"));
     }
 
     async fn futures_join<T>(tasks: Vec<tokio::task::JoinHandle<T>>) -> Vec<T> {

@@ -5,19 +5,17 @@
 
 use crate::config::{BackendKind, CloudConfig};
 use crate::http::{AppState, router};
+use crate::intake::{Answer, ReasonIntake, Refused, warn_on};
 use crate::metrics::Metrics;
 use crate::reason::BoxFuture;
 use crate::reason::prompts::Prompts;
 use crate::reason::{OpenAiReasoner, ReasonError, Reasoner, ReplayReasoner, SceneOracle};
 use crate::schedule::{CycleObserver, Scheduler};
+use crate::seconds::duration_s;
 use crate::state::FleetState;
 use crate::store::{LogRecord, ReportLog, now_unix_ms};
 use crate::vlm::{ApiKey, VlmClient};
-use lac_shared::codec::{decode_json, encode_json};
-use lac_shared::{
-    CostMapMsg, EdgeStatus, HazardReport, KeySpace, KeyframeRequest, Limits, ParsedKey,
-};
-use serde_json::json;
+use lac_shared::{HazardReport, KeySpace, KeyframeRequest};
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
@@ -142,67 +140,50 @@ pub struct RunningCloud {
 }
 
 struct QueryContext {
-    keys: KeySpace,
-    limits: Limits,
-    fleet: Arc<FleetState>,
+    intake: ReasonIntake,
     scheduler: Arc<Scheduler>,
-    metrics: Arc<Metrics>,
 }
 
-fn error_json(kind: &str, message: &str) -> Vec<u8> {
-    serde_json::to_vec(&json!({ "error": kind, "message": message })).unwrap_or_default()
-}
-
-async fn reject(query: &zenoh::query::Query, ctx: &QueryContext, kind: &str, message: String) {
-    let count = ctx.metrics.rejected(kind);
-    // Every rejection is counted; the log gets the 1st, 2nd, 4th, 8th ... of each cause,
-    // so a flood of bad input cannot flood the log.
-    if count.is_power_of_two() {
-        tracing::warn!(key = %query.key_expr(), kind, %message, count, "rejected keyframe query");
-    } else {
-        tracing::debug!(key = %query.key_expr(), kind, %message, count, "rejected keyframe query");
-    }
-    if let Err(e) = query.reply_err(error_json(kind, &message)).await {
-        tracing::debug!(error = %e, "cannot send error reply");
-    }
-}
-
+/// Answers one keyframe query: the intake decides, this only moves bytes.
 async fn answer(query: zenoh::query::Query, ctx: Arc<QueryContext>) {
-    let robot = match ctx.keys.parse(query.key_expr().as_str()) {
-        Ok(ParsedKey::Reason(id)) => id,
-        _ => {
-            return reject(
-                &query,
-                &ctx,
-                "bad_key",
-                format!("`{}` is not a reason key", query.key_expr()),
-            )
-            .await;
+    let payload = query.payload().map(|p| p.to_bytes());
+    let keyframe = match ctx.intake.accept(
+        query.key_expr().as_str(),
+        payload.as_deref(),
+        now_unix_ms(),
+    ) {
+        Ok(keyframe) => keyframe,
+        Err(Refused { rejection, count }) => {
+            let (kind, key) = (rejection.kind(), query.key_expr());
+            if warn_on(count) {
+                tracing::warn!(%key, kind, message = %rejection, count, "rejected keyframe query");
+            } else {
+                tracing::debug!(%key, kind, message = %rejection, count, "rejected keyframe query");
+            }
+            if let Err(e) = query.reply_err(rejection.reply_body()).await {
+                tracing::debug!(error = %e, "cannot send error reply");
+            }
+            return;
         }
     };
-    let Some(payload) = query.payload() else {
-        return reject(&query, &ctx, "no_payload", "the query carries no keyframe".into()).await;
-    };
-    let bytes = payload.to_bytes();
-    let keyframe = match KeyframeRequest::decode(&bytes, &ctx.limits) {
-        Ok(k) => k,
-        Err(e) => return reject(&query, &ctx, "invalid_keyframe", e.to_string()).await,
-    };
-    if keyframe.robot_id != robot.as_str() {
-        let message =
-            format!("keyframe of robot `{}` sent on the key of `{robot}`", keyframe.robot_id);
-        return reject(&query, &ctx, "robot_mismatch", message).await;
-    }
-    ctx.fleet.keyframe_received(&keyframe, now_unix_ms());
-    let sent = match ctx.scheduler.submit(keyframe).await {
-        Ok(report) => match encode_json(&report) {
-            Ok(bytes) => query.reply(query.key_expr().clone(), bytes).await,
-            Err(e) => query.reply_err(error_json("encode", &e.to_string())).await,
-        },
-        Err(e) => query.reply_err(error_json(e.kind(), &e.to_string())).await,
+    let sent = match Answer::of(&ctx.scheduler.submit(keyframe).await) {
+        Answer::Report(bytes) => query.reply(query.key_expr().clone(), bytes).await,
+        Answer::Error(bytes) => query.reply_err(bytes).await,
     };
     if let Err(e) = sent {
         tracing::debug!(error = %e, "cannot send reply (the querier may have timed out)");
+    }
+}
+
+/// Logs a refused published message (the intake counted it), throttled per cause.
+fn log_refused(key: &str, checked: Result<(), Refused>) {
+    if let Err(Refused { rejection, count }) = checked {
+        let kind = rejection.kind();
+        if warn_on(count) {
+            tracing::warn!(key, kind, message = %rejection, count, "ignored message");
+        } else {
+            tracing::debug!(key, kind, message = %rejection, count, "ignored message");
+        }
     }
 }
 
@@ -213,14 +194,15 @@ impl RunningCloud {
         let store = Arc::new(ReportLog::open(config.store.clone(), metrics.clone())?);
         let recovery = store.recovery();
         tracing::info!(dir = %config.store.dir.display(), records = recovery.records, "report log open");
-        let fleet = Arc::new(FleetState::new(config.service.link_timeout_ms));
+        let fleet = Arc::new(FleetState::new(config.service.fleet_limits(), metrics.clone()));
         let backend = build_backend(&config, metrics.clone(), fleet.clone())?;
         let recorder = Arc::new(Recorder {
             store: store.clone(),
             fleet: fleet.clone(),
             metrics: metrics.clone(),
         });
-        let scheduler = Scheduler::with_observer(backend, metrics.clone(), recorder);
+        let scheduler =
+            Scheduler::with_observer(backend, metrics.clone(), recorder, config.service.max_robots);
 
         let zenoh_config =
             config.zenoh.to_config().map_err(|e| ServiceError::Zenoh(e.to_string()))?;
@@ -231,11 +213,13 @@ impl RunningCloud {
 
         let runtime = tokio::runtime::Handle::current();
         let ctx = Arc::new(QueryContext {
-            keys: keys.clone(),
-            limits: config.limits.clone(),
-            fleet: fleet.clone(),
+            intake: ReasonIntake::new(
+                keys.clone(),
+                config.limits.clone(),
+                fleet.clone(),
+                metrics.clone(),
+            ),
             scheduler: scheduler.clone(),
-            metrics: metrics.clone(),
         });
         let queryable = session
             .declare_queryable(keys.reason_wildcard())
@@ -252,7 +236,7 @@ impl RunningCloud {
             .map_err(|e| ServiceError::Config(e.to_string()))?;
         let token =
             session.liveliness().declare_token(keys.health_cloud(&cloud_id)).await.map_err(zerr)?;
-        Self::subscribe(&session, &keys, &config.limits, &fleet, &metrics).await?;
+        Self::subscribe(&session, &keys, &ctx).await?;
 
         let (http_addr, http_stop, http_task) = if config.http.enabled {
             let state = Arc::new(AppState {
@@ -299,72 +283,47 @@ impl RunningCloud {
             session,
             queryable: Some(queryable),
             token: Some(token),
-            grace: Duration::from_millis(config.service.shutdown_grace_ms),
+            grace: duration_s(config.service.shutdown_grace_s),
         })
     }
 
     async fn subscribe(
         session: &zenoh::Session,
         keys: &KeySpace,
-        limits: &Limits,
-        fleet: &Arc<FleetState>,
-        metrics: &Arc<Metrics>,
+        intake: &Arc<QueryContext>,
     ) -> Result<(), ServiceError> {
         let zerr = |e: zenoh::Error| ServiceError::Zenoh(e.to_string());
-        let (k, l, f, m) = (keys.clone(), limits.clone(), fleet.clone(), metrics.clone());
+        let ctx = intake.clone();
         session
             .declare_subscriber(keys.robot_topic_wildcard(lac_shared::RobotTopic::Costmap))
             .callback(move |sample| {
-                let from = match k.parse(sample.key_expr().as_str()) {
-                    Ok(ParsedKey::Robot { id, .. }) => id,
-                    _ => return,
-                };
-                match CostMapMsg::decode(&sample.payload().to_bytes(), &l) {
-                    Ok(map) if map.robot_id == from.as_str() => {
-                        f.costmap_received(map, now_unix_ms())
-                    }
-                    Ok(_) => {
-                        m.rejected("costmap_robot_mismatch");
-                    }
-                    Err(e) => {
-                        m.rejected("costmap_invalid");
-                        tracing::debug!(error = %e, "invalid cost map");
-                    }
-                }
+                let bytes = sample.payload().to_bytes();
+                let checked = ctx.intake.costmap(sample.key_expr().as_str(), &bytes, now_unix_ms());
+                log_refused(sample.key_expr().as_str(), checked);
             })
             .background()
             .await
             .map_err(zerr)?;
-        let (k, l, f, m) = (keys.clone(), limits.clone(), fleet.clone(), metrics.clone());
+        let ctx = intake.clone();
         session
             .declare_subscriber(keys.robot_topic_wildcard(lac_shared::RobotTopic::Status))
             .callback(move |sample| {
-                let from = match k.parse(sample.key_expr().as_str()) {
-                    Ok(ParsedKey::Robot { id, .. }) => id,
-                    _ => return,
-                };
-                match decode_json::<EdgeStatus>(&sample.payload().to_bytes(), &l) {
-                    Ok(status) if status.robot_id == from.as_str() => {
-                        f.status_received(status, now_unix_ms())
-                    }
-                    _ => {
-                        m.rejected("status_invalid");
-                    }
-                }
+                let bytes = sample.payload().to_bytes();
+                let checked = ctx.intake.status(sample.key_expr().as_str(), &bytes, now_unix_ms());
+                log_refused(sample.key_expr().as_str(), checked);
             })
             .background()
             .await
             .map_err(zerr)?;
-        let (k, f) = (keys.clone(), fleet.clone());
+        let ctx = intake.clone();
         session
             .liveliness()
             .declare_subscriber(keys.health_edge_wildcard())
             .history(true)
             .callback(move |sample| {
-                if let Ok(ParsedKey::HealthEdge(id)) = k.parse(sample.key_expr().as_str()) {
-                    let alive = sample.kind() == zenoh::sample::SampleKind::Put;
-                    f.edge_liveliness(id.as_str(), alive, now_unix_ms());
-                }
+                let alive = sample.kind() == zenoh::sample::SampleKind::Put;
+                let key = sample.key_expr().as_str();
+                log_refused(key, ctx.intake.liveliness(key, alive, now_unix_ms()));
             })
             .background()
             .await

@@ -17,12 +17,12 @@ use std::time::{Duration, Instant};
 fn settings(fixture: &Fixture) -> VlmSettings {
     VlmSettings {
         base_url: fixture.base_url(),
-        request_timeout_ms: 5_000,
+        request_timeout_s: 5.0,
         retry: RetryPolicy {
             max_attempts: 3,
-            initial_backoff_ms: 10,
-            max_backoff_ms: 50,
-            max_retry_after_ms: 5_000,
+            initial_backoff_s: 0.01,
+            max_backoff_s: 0.05,
+            max_retry_after_s: 5.0,
         },
         ..Default::default()
     }
@@ -32,6 +32,14 @@ fn reasoner(vlm: VlmSettings, openai: OpenAiSettings) -> OpenAiReasoner {
     let metrics = Arc::new(Metrics::new());
     let client = VlmClient::new(vlm, ApiKey::new("sk-test-key"), metrics.clone()).unwrap();
     OpenAiReasoner::new(Arc::new(client), Prompts::default(), openai, metrics)
+}
+
+/// The stage and the VLM client's own error inside a [`ReasonError::Vlm`].
+fn vlm_error(err: &ReasonError) -> Option<(&'static str, &VlmError)> {
+    match err {
+        ReasonError::Vlm { stage, error } => Some((*stage, error.downcast_ref::<VlmError>()?)),
+        _ => None,
+    }
 }
 
 fn content(s: &str) -> Scripted {
@@ -209,9 +217,9 @@ async fn server_errors_until_the_attempt_cap() {
         .reason(&keyframe("go1", 1, jpeg(16, 16, [0, 0, 0]), &[]))
         .await
         .unwrap_err();
-    match err {
-        ReasonError::Vlm { stage: "reasoner", error: VlmError::GaveUp { attempts: 3, last } } => {
-            assert!(matches!(*last, VlmError::Status { status: 500, .. }))
+    match vlm_error(&err) {
+        Some(("reasoner", VlmError::GaveUp { attempts: 3, last })) => {
+            assert!(matches!(**last, VlmError::Status { status: 500, .. }))
         }
         other => panic!("unexpected {other:?}"),
     }
@@ -225,10 +233,7 @@ async fn client_errors_are_not_retried() {
         .reason(&keyframe("go1", 1, jpeg(16, 16, [0, 0, 0]), &[]))
         .await
         .unwrap_err();
-    assert!(
-        matches!(err, ReasonError::Vlm { error: VlmError::Status { status: 400, .. }, .. }),
-        "{err:?}"
-    );
+    assert!(matches!(vlm_error(&err), Some((_, VlmError::Status { status: 400, .. }))), "{err:?}");
     assert_eq!(fixture.received().len(), 1);
 }
 
@@ -237,11 +242,11 @@ async fn a_response_slower_than_the_timeout() {
     let slow = |s: &str| Scripted::Slow(Duration::from_secs(3), s.to_string());
     let fixture = Fixture::start(vec![slow(REASONER_OK), slow(REASONER_OK)]).await;
     let vlm = VlmSettings {
-        request_timeout_ms: 300,
+        request_timeout_s: 0.3,
         retry: RetryPolicy {
             max_attempts: 2,
-            initial_backoff_ms: 10,
-            max_backoff_ms: 20,
+            initial_backoff_s: 0.01,
+            max_backoff_s: 0.02,
             ..Default::default()
         },
         ..settings(&fixture)
@@ -251,9 +256,9 @@ async fn a_response_slower_than_the_timeout() {
         .reason(&keyframe("go1", 1, jpeg(16, 16, [0, 0, 0]), &[]))
         .await
         .unwrap_err();
-    match err {
-        ReasonError::Vlm { error: VlmError::GaveUp { attempts: 2, last }, .. } => {
-            assert_eq!(*last, VlmError::Timeout { after_ms: 300 })
+    match vlm_error(&err) {
+        Some((_, VlmError::GaveUp { attempts: 2, last })) => {
+            assert_eq!(**last, VlmError::Timeout { after_ms: 300 })
         }
         other => panic!("unexpected {other:?}"),
     }
@@ -269,10 +274,7 @@ async fn an_oversized_response_is_refused() {
         .reason(&keyframe("go1", 1, jpeg(16, 16, [0, 0, 0]), &[]))
         .await
         .unwrap_err();
-    assert!(
-        matches!(err, ReasonError::Vlm { error: VlmError::TooLarge { limit: 1048576 }, .. }),
-        "{err:?}"
-    );
+    assert!(matches!(vlm_error(&err), Some((_, VlmError::TooLarge { limit: 1048576 }))), "{err:?}");
     assert_eq!(fixture.received().len(), 1);
 }
 
@@ -308,8 +310,8 @@ async fn unreachable_endpoint_is_a_connect_error() {
         base_url: format!("http://127.0.0.1:{port}/v1"),
         retry: RetryPolicy {
             max_attempts: 2,
-            initial_backoff_ms: 1,
-            max_backoff_ms: 2,
+            initial_backoff_s: 0.001,
+            max_backoff_s: 0.002,
             ..Default::default()
         },
         ..Default::default()
@@ -319,7 +321,7 @@ async fn unreachable_endpoint_is_a_connect_error() {
         .await
         .unwrap_err();
     assert!(
-        matches!(&err, ReasonError::Vlm { error: VlmError::GaveUp { attempts: 2, last }, .. } if matches!(**last, VlmError::Connect(_))),
+        matches!(vlm_error(&err), Some((_, VlmError::GaveUp { attempts: 2, last })) if matches!(**last, VlmError::Connect(_))),
         "{err:?}"
     );
 }

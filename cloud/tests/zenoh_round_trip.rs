@@ -34,8 +34,8 @@ async fn edge_query_round_trip_and_unavailable_cloud() {
     let mut config = cloud_config(port, dir.path());
     config.reasoning.backend = BackendKind::SceneOracle;
     config.reasoning.scene_oracle.sleep = true;
-    config.reasoning.scene_oracle.reasoner_latency_ms = 300.0;
-    config.reasoning.scene_oracle.evaluator_latency_ms = 100.0;
+    config.reasoning.scene_oracle.reasoner_latency_s = 0.3;
+    config.reasoning.scene_oracle.evaluator_latency_s = 0.1;
     let cloud = RunningCloud::start(config).await.unwrap();
     let edge = edge_session(port).await;
     wait_for_cloud(&edge).await;

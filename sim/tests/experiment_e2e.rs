@@ -2,7 +2,7 @@
 //! scenarios, the reactive geometric map is hit by the opening door, the posterior
 //! baseline learns after its first encounter, and a seed reproduces a result exactly.
 
-use lac_cloud::reason::{OracleSettings, SceneOracle};
+use lac_reason::{OracleSettings, SceneOracle};
 use lac_sim::Scenario;
 use lac_sim::experiment::{Method, RunConfig, run_experiment};
 

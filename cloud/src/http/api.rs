@@ -330,13 +330,18 @@ async fn reason(
         state.metrics.rejected("http_invalid");
         return error(StatusCode::BAD_REQUEST, e.to_string());
     }
-    state.fleet.keyframe_received(&keyframe, now);
+    if let Err(refused) = state.fleet.keyframe_received(&keyframe, now) {
+        state.metrics.rejected("http_too_many_robots");
+        return error(StatusCode::SERVICE_UNAVAILABLE, refused.to_string());
+    }
     match state.scheduler.submit(keyframe).await {
         Ok(report) => no_store(Json(report).into_response()),
         Err(e) => {
             let status = match &e {
                 ReasonError::Superseded { .. } => StatusCode::CONFLICT,
-                ReasonError::ShuttingDown => StatusCode::SERVICE_UNAVAILABLE,
+                ReasonError::ShuttingDown | ReasonError::TooManyRobots { .. } => {
+                    StatusCode::SERVICE_UNAVAILABLE
+                }
                 ReasonError::Image(_) => StatusCode::UNPROCESSABLE_ENTITY,
                 ReasonError::NoReplay { .. } => StatusCode::NOT_FOUND,
                 _ => StatusCode::BAD_GATEWAY,

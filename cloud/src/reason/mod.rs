@@ -1,15 +1,12 @@
-//! Hazard reasoning: the prompts, the parsing of model answers, and the backends that
-//! turn a keyframe into a hazard report (`openai`, `scene-oracle`, `replay`).
+//! Hazard reasoning: the `openai` backend (the paper's two VLM stages over the
+//! [`crate::vlm`] client) here, and everything that needs no HTTP client — prompts,
+//! parsing, the `scene-oracle` and `replay` backends, the backend traits — from `lac-reason`.
 
-pub mod backend;
-pub mod compose;
 pub mod openai;
-pub mod oracle;
-pub mod parse;
-pub mod prompts;
-pub mod replay;
 
-pub use backend::{BoxFuture, ReasonError, Reasoner, SyncReasoner};
+pub use lac_reason::{backend, compose, oracle, parse, prompts, replay};
+
+pub use lac_reason::{BackendFailure, BoxFuture, ReasonError, Reasoner, SyncReasoner};
+pub use lac_reason::{KnowledgeTable, ModelledLatency, OracleSettings, SceneOracle};
+pub use lac_reason::{ReplayMode, ReplayReasoner, ReplaySettings};
 pub use openai::{CurrentImage, EvaluatorInput, OpenAiReasoner, OpenAiSettings, StageSettings};
-pub use oracle::{KnowledgeTable, ModelledLatency, OracleSettings, SceneOracle};
-pub use replay::{ReplayMode, ReplayReasoner, ReplaySettings};

@@ -4,7 +4,7 @@
 //! with one re-ask carrying the parse error when an answer is unusable.
 
 use crate::metrics::Metrics;
-use crate::reason::backend::{BoxFuture, ReasonError, Reasoner, checked};
+use crate::reason::backend::{BackendFailure, BoxFuture, ReasonError, Reasoner, checked};
 use crate::reason::compose::side_by_side;
 use crate::reason::parse::{
     Evaluation, ParseError, ReasonerAnswer, pair_scores, parse_evaluator, parse_reasoner,
@@ -147,7 +147,7 @@ impl OpenAiReasoner {
                 .client
                 .chat(&request)
                 .await
-                .map_err(|error| ReasonError::Vlm { stage, error })?;
+                .map_err(|error| ReasonError::Vlm { stage, error: BackendFailure::new(error) })?;
             let content = outcome.answer.content;
             match parse(&content) {
                 Ok(value) => return Ok((value, outcome.answer.model)),
@@ -174,11 +174,8 @@ impl OpenAiReasoner {
 
     async fn run(&self, keyframe: &KeyframeRequest) -> Result<HazardReport, ReasonError> {
         let image = ChatRequest::jpeg_data_url(&keyframe.jpeg);
-        let previous: Vec<String> = keyframe
-            .previous_labels
-            .iter()
-            .map(|l| crate::reason::parse::normalize_label(l))
-            .collect();
+        let previous: Vec<String> =
+            keyframe.previous_labels.iter().map(|l| lac_shared::normalize_label(l)).collect();
         let mut request = self.request(
             &self.settings.reasoner,
             &self.prompts.reasoner_system,

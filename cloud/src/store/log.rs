@@ -3,7 +3,7 @@
 //! torn final line, and indexed in memory by robot and time for queries.
 
 use crate::metrics::Metrics;
-use crate::store::record::LogRecord;
+use crate::store::LogRecord;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
 use std::fs::{File, OpenOptions};

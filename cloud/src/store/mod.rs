@@ -2,7 +2,6 @@
 //! crash-safe, queryable log.
 
 pub mod log;
-pub mod record;
 
+pub use lac_reason::record::{LogRecord, now_unix_ms};
 pub use log::{Commit, FsyncPolicy, Recovery, ReportLog, RobotSummary, StoreError, StoreSettings};
-pub use record::{LogRecord, now_unix_ms};

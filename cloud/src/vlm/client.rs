@@ -3,6 +3,7 @@
 //! 429/5xx/timeouts with jittered exponential backoff that honours `Retry-After`.
 
 use crate::metrics::Metrics;
+use crate::seconds::{duration_s, millis_s};
 use crate::vlm::key::ApiKey;
 use crate::vlm::request::{AnswerError, ChatAnswer, ChatRequest, parse_answer};
 use crate::vlm::retry::{RetryPolicy, parse_retry_after, parse_retry_after_ms};
@@ -26,9 +27,10 @@ pub struct VlmSettings {
     pub api_key_env: String,
     /// File holding the API key (wins over the environment variable).
     pub api_key_file: Option<PathBuf>,
-    pub connect_timeout_ms: u64,
-    /// Limit for one attempt, from sending the request to the last byte of the answer.
-    pub request_timeout_ms: u64,
+    /// Limit for opening the connection, seconds.
+    pub connect_timeout_s: f64,
+    /// Limit for one attempt, from sending the request to the last byte of the answer, seconds.
+    pub request_timeout_s: f64,
     /// VLM requests in flight at once, over all robots.
     pub max_concurrent_requests: usize,
     /// Largest accepted response body.
@@ -42,8 +44,8 @@ impl Default for VlmSettings {
             base_url: "https://api.openai.com/v1".into(),
             api_key_env: "OPENAI_API_KEY".into(),
             api_key_file: None,
-            connect_timeout_ms: 5_000,
-            request_timeout_ms: 60_000,
+            connect_timeout_s: 5.0,
+            request_timeout_s: 60.0,
             max_concurrent_requests: 64,
             max_response_bytes: 2 << 20,
             retry: RetryPolicy::default(),
@@ -154,8 +156,8 @@ impl VlmClient {
             ));
         }
         let http = reqwest::Client::builder()
-            .connect_timeout(Duration::from_millis(settings.connect_timeout_ms))
-            .timeout(Duration::from_millis(settings.request_timeout_ms))
+            .connect_timeout(duration_s(settings.connect_timeout_s))
+            .timeout(duration_s(settings.request_timeout_s))
             .pool_idle_timeout(Duration::from_secs(90))
             .user_agent(concat!("lac-cloud/", env!("CARGO_PKG_VERSION")))
             .build()
@@ -276,7 +278,7 @@ impl VlmClient {
     fn transport_error(&self, error: reqwest::Error) -> VlmError {
         // reqwest errors name the URL, never headers, so the key cannot appear here.
         if error.is_timeout() {
-            VlmError::Timeout { after_ms: self.settings.request_timeout_ms }
+            VlmError::Timeout { after_ms: millis_s(self.settings.request_timeout_s) }
         } else if error.is_connect() {
             VlmError::Connect(error_chain(&error))
         } else {

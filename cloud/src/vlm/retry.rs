@@ -1,6 +1,7 @@
 //! When and how long to wait before re-sending a failed VLM request: exponential
 //! backoff with full jitter, a cap on attempts, and the server's `Retry-After` honoured.
 
+use crate::seconds::duration_s;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, SystemTime};
@@ -11,21 +12,21 @@ use std::time::{Duration, SystemTime};
 pub struct RetryPolicy {
     /// Attempts per request, the first included (1 = never retry).
     pub max_attempts: u32,
-    /// Backoff ceiling of the first retry; doubles on every further retry.
-    pub initial_backoff_ms: u64,
-    /// Largest backoff ceiling.
-    pub max_backoff_ms: u64,
-    /// A `Retry-After` longer than this ends the request instead of waiting.
-    pub max_retry_after_ms: u64,
+    /// Backoff ceiling of the first retry, seconds; doubles on every further retry.
+    pub initial_backoff_s: f64,
+    /// Largest backoff ceiling, seconds.
+    pub max_backoff_s: f64,
+    /// A `Retry-After` longer than this (seconds) ends the request instead of waiting.
+    pub max_retry_after_s: f64,
 }
 
 impl Default for RetryPolicy {
     fn default() -> Self {
         Self {
             max_attempts: 4,
-            initial_backoff_ms: 500,
-            max_backoff_ms: 20_000,
-            max_retry_after_ms: 60_000,
+            initial_backoff_s: 0.5,
+            max_backoff_s: 20.0,
+            max_retry_after_s: 60.0,
         }
     }
 }
@@ -39,16 +40,16 @@ impl RetryPolicy {
             let jitter_ms = rng.random_range(0..=(asked.as_millis() as u64 / 10).max(1));
             return asked + Duration::from_millis(jitter_ms);
         }
-        let ceiling = self
-            .initial_backoff_ms
-            .saturating_mul(1u64.checked_shl(retry).unwrap_or(u64::MAX))
-            .min(self.max_backoff_ms);
+        let initial =
+            duration_s(self.initial_backoff_s).as_millis().min(u128::from(u64::MAX)) as u64;
+        let max = duration_s(self.max_backoff_s).as_millis().min(u128::from(u64::MAX)) as u64;
+        let ceiling = initial.saturating_mul(1u64.checked_shl(retry).unwrap_or(u64::MAX)).min(max);
         Duration::from_millis(rng.random_range(0..=ceiling))
     }
 
     /// Whether a server-requested delay is short enough to wait for.
     pub fn accepts_retry_after(&self, asked: Duration) -> bool {
-        asked <= Duration::from_millis(self.max_retry_after_ms)
+        asked <= duration_s(self.max_retry_after_s)
     }
 }
 
@@ -80,7 +81,7 @@ mod tests {
     #[test]
     fn backoff_ceiling_doubles_up_to_the_cap() {
         let policy =
-            RetryPolicy { initial_backoff_ms: 100, max_backoff_ms: 1000, ..Default::default() };
+            RetryPolicy { initial_backoff_s: 0.1, max_backoff_s: 1.0, ..Default::default() };
         let mut rng = SmallRng::seed_from_u64(7);
         for retry in 0..12u32 {
             let ceiling = (100u64 << retry.min(20)).min(1000);

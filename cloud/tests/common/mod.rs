@@ -160,7 +160,7 @@ pub fn cloud_config(zenoh_port: u16, dir: &std::path::Path) -> lac_cloud::config
     config.http.listen = "127.0.0.1:0".parse().unwrap();
     config.store.dir = dir.join("reports");
     config.service.cloud_id = "test-cloud".into();
-    config.service.shutdown_grace_ms = 5_000;
+    config.service.shutdown_grace_s = 5.0;
     config
 }
 

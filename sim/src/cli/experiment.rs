@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
-use lac_cloud::reason::{OracleSettings, SceneOracle};
+use lac_reason::{OracleSettings, SceneOracle};
 use lac_sim::Scenario;
 use lac_sim::experiment::output::{write_experiment, write_layers};
 use lac_sim::experiment::{Method, RunConfig, format_table, run_experiment};

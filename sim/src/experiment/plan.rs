@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use lac_cloud::reason::SceneOracle;
+use lac_reason::SceneOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use lac_cloud::reason::oracle::{ModelledLatency, SceneOracle};
+use lac_reason::oracle::{ModelledLatency, SceneOracle};
 use lac_edge::core::{EdgeConfig, EdgeCore, PlanState};
 use lac_edge::map::{CostMapEngine, EventGaussian, GridGeometry};
 use lac_edge::perceive::LabelImageSegmenter;

@@ -2,7 +2,7 @@
 //! temperature T and the VLM latency vary, to show where proactive mapping stops helping.
 
 use image::{Rgb, RgbImage};
-use lac_cloud::reason::SceneOracle;
+use lac_reason::SceneOracle;
 use lac_edge::map::SigmaMethod;
 use serde::{Deserialize, Serialize};
 

@@ -265,7 +265,7 @@ fn main() -> anyhow::Result<()> {
     config.reasoning.openai.evaluator.model = "fixture-evaluator".into();
     config.vlm.base_url = format!("http://{vlm_addr}/v1");
     config.vlm.max_concurrent_requests = args.robots * 2 + 16;
-    config.vlm.request_timeout_ms = args.vlm_latency_ms + 30_000;
+    config.vlm.request_timeout_s = args.vlm_latency_ms as f64 / 1e3 + 30.0;
     let cloud =
         cloud_runtime.block_on(RunningCloud::start(config)).context("cannot start the cloud")?;
 

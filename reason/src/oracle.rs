@@ -3,14 +3,14 @@
 //! anxiety and reasoning) in the report format of the VLM, reporting the VLM latency
 //! it is told to model instead of spending it.
 
-use crate::reason::backend::{BoxFuture, ReasonError, Reasoner, SyncReasoner, checked};
-use lac_shared::{Annotation, Hazard, HazardReport, KeyframeRequest};
+use crate::backend::{BoxFuture, ReasonError, Reasoner, SyncReasoner, checked};
+use lac_shared::{Annotation, Hazard, HazardReport, KeyframeRequest, normalize_label};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-const DEFAULT_TABLE: &str = include_str!("../../data/hazard_knowledge.toml");
+const DEFAULT_TABLE: &str = include_str!("../data/hazard_knowledge.toml");
 
 /// One rule of the knowledge table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,7 +51,7 @@ pub enum TableError {
 }
 
 impl KnowledgeTable {
-    /// The table shipped in `cloud/data/hazard_knowledge.toml`.
+    /// The table shipped in `reason/data/hazard_knowledge.toml`.
     pub fn builtin() -> Self {
         // The shipped table is checked by a test; fall back to empty rather than panic.
         Self::parse(DEFAULT_TABLE).unwrap_or(Self { rules: Vec::new() })
@@ -128,10 +128,10 @@ pub fn glob_match(pattern: &str, text: &str) -> bool {
 pub struct OracleSettings {
     /// Knowledge table file; the built-in table when absent.
     pub table: Option<PathBuf>,
-    /// Latency reported for the reasoner stage (the VLM's, as modelled).
-    pub reasoner_latency_ms: f64,
-    /// Latency reported for the evaluator stage.
-    pub evaluator_latency_ms: f64,
+    /// Latency reported for the reasoner stage (the VLM's, as modelled), seconds.
+    pub reasoner_latency_s: f64,
+    /// Latency reported for the evaluator stage, seconds.
+    pub evaluator_latency_s: f64,
     /// When true the service waits the modelled latency before answering, so a real-time
     /// run sees the VLM's timing; an in-process simulator leaves it false and advances its
     /// own clock instead.
@@ -140,16 +140,11 @@ pub struct OracleSettings {
 
 impl Default for OracleSettings {
     fn default() -> Self {
-        Self {
-            table: None,
-            reasoner_latency_ms: 3_100.0,
-            evaluator_latency_ms: 900.0,
-            sleep: false,
-        }
+        Self { table: None, reasoner_latency_s: 3.1, evaluator_latency_s: 0.9, sleep: false }
     }
 }
 
-/// Latency to report per stage.
+/// Latency to report per stage, in milliseconds as the report's `latency_ms` carries it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModelledLatency {
     pub reasoner_ms: f64,
@@ -190,8 +185,8 @@ impl SceneOracle {
     /// The latency configured in the settings.
     pub fn configured_latency(&self) -> ModelledLatency {
         ModelledLatency {
-            reasoner_ms: self.settings.reasoner_latency_ms,
-            evaluator_ms: self.settings.evaluator_latency_ms,
+            reasoner_ms: self.settings.reasoner_latency_s * 1e3,
+            evaluator_ms: self.settings.evaluator_latency_s * 1e3,
         }
     }
 
@@ -261,9 +256,10 @@ impl SceneOracle {
 /// The previous keyframe's spelling of a label when it names the same thing.
 fn consistent_label(label: &str, previous: &[String]) -> String {
     let label = label.trim();
+    let wanted = normalize_label(label);
     previous
         .iter()
-        .find(|p| p.trim().eq_ignore_ascii_case(label))
+        .find(|p| normalize_label(p) == wanted)
         .map(|p| p.trim().to_string())
         .unwrap_or_else(|| label.to_string())
 }
@@ -367,7 +363,11 @@ mod tests {
         // The previous keyframe spelled it "Closed Door": the label stays consistent.
         assert_eq!(got, [("Closed Door", 2), ("chair with a seated person", 3), ("sign", 3)]);
         assert!(report.hazards[2].reasoning.contains("wet"));
-        assert_eq!(report.latency_ms["reasoner"], OracleSettings::default().reasoner_latency_ms);
+        assert_eq!(
+            report.latency_ms["reasoner"],
+            OracleSettings::default().reasoner_latency_s * 1e3
+        );
+        assert_eq!(report.latency_ms["reasoner"], 3_100.0);
     }
 
     #[test]

@@ -3,14 +3,15 @@
 //! differences and duplicates; rejects missing fields, scores outside 1..3 and non-JSON
 //! with an error precise enough to re-ask the model with.
 
+use lac_shared::normalize_label;
 use serde_json::{Map, Value};
 
 /// Largest model answer considered.
 pub const MAX_ANSWER_BYTES: usize = 256 * 1024;
 /// Most labels kept from one answer.
 pub const MAX_LABELS: usize = 64;
-/// Longest label kept, in characters.
-pub const MAX_LABEL_CHARS: usize = 120;
+/// Longest label kept, in characters (the shared label rule's bound).
+pub use lac_shared::MAX_LABEL_CHARS;
 
 /// Why a model answer cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -47,18 +48,6 @@ pub struct Evaluation {
     pub label: String,
     pub anxiety: u8,
     pub reasoning: String,
-}
-
-/// Canonical form of a label: lower case, single spaces, no surrounding quotes or
-/// trailing punctuation, bounded length.
-pub fn normalize_label(raw: &str) -> String {
-    let joined = raw.split_whitespace().collect::<Vec<_>>().join(" ").to_lowercase();
-    let bounded: String = joined.chars().take(MAX_LABEL_CHARS).collect();
-    let edge = |c: char| c.is_whitespace() || matches!(c, '"' | '\'' | '`' | '*' | '-');
-    bounded
-        .trim_start_matches(edge)
-        .trim_end_matches(|c: char| edge(c) || matches!(c, '.' | ',' | ';' | ':' | '!'))
-        .to_owned()
 }
 
 fn is_none_word(label: &str) -> bool {

@@ -6,10 +6,10 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
-const REASONER_SYSTEM: &str = include_str!("../../prompts/reasoner_system.md");
-const REASONER_USER: &str = include_str!("../../prompts/reasoner_user.md");
-const EVALUATOR_SYSTEM: &str = include_str!("../../prompts/evaluator_system.md");
-const EVALUATOR_USER: &str = include_str!("../../prompts/evaluator_user.md");
+const REASONER_SYSTEM: &str = include_str!("../prompts/reasoner_system.md");
+const REASONER_USER: &str = include_str!("../prompts/reasoner_user.md");
+const EVALUATOR_SYSTEM: &str = include_str!("../prompts/evaluator_system.md");
+const EVALUATOR_USER: &str = include_str!("../prompts/evaluator_user.md");
 
 /// Files replacing the built-in prompts (`[reasoning.prompts]`); unset ones keep the default.
 /// User prompts may use `{{previous_hazards}}` (reasoner) and `{{hazard_reasoning}}`,
@@ -147,7 +147,7 @@ pub fn evaluator_schema() -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reason::parse::{parse_evaluator, parse_reasoner};
+    use crate::parse::{parse_evaluator, parse_reasoner};
 
     #[test]
     fn defaults_have_their_placeholders() {

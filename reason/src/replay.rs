@@ -2,8 +2,8 @@
 //! reports, or records of this service's report log), for reproducible offline runs.
 //! Reports are found by robot and keyframe sequence, or handed out in file order.
 
-use crate::reason::backend::{BoxFuture, ReasonError, Reasoner, SyncReasoner, checked};
-use crate::store::LogRecord;
+use crate::backend::{BoxFuture, ReasonError, Reasoner, SyncReasoner, checked};
+use crate::record::LogRecord;
 use lac_shared::{HazardReport, KeyframeRequest};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
