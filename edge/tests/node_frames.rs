@@ -15,7 +15,10 @@ fn a_good_frame_publishes_the_command_first_then_the_cost_map_and_a_keyframe_que
     let actions = h.frame(1, 0.0);
     assert_eq!(topics(&actions), vec![Topic::CmdVel, Topic::Costmap]);
     assert_eq!(keyframe_query(&actions), Some(1));
-    assert!(VelocityCommand::decode(published(&actions, Topic::CmdVel).unwrap()).is_ok());
+    assert!(
+        VelocityCommand::decode(published(&actions, Topic::CmdVel).unwrap(), &Limits::default())
+            .is_ok()
+    );
     assert_eq!(h.counter("frames_processed"), 1);
     assert_eq!(h.counter("keyframes_sent"), 1);
 }

@@ -13,7 +13,7 @@ use lac_shared::{
 };
 use tracing::{debug, warn};
 
-use super::clock::{Clock, ManualClock, SharedClock};
+use super::clock::{ManualClock, SharedClock};
 use super::config::{EdgeConfig, EdgeConfigError};
 use super::convert::{base_pose2, costmap_message, depth_frame, keyframe_jpeg};
 use super::counter::{Counter, Counters};
