@@ -5,6 +5,7 @@
 //! deploy/zenoh/make-test-certs.sh (needs the openssl CLI; the tests skip without it).
 
 use lac_shared::{ZenohMode, ZenohSettings};
+use lac_tests::free_port;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -48,10 +49,6 @@ fn example_settings(file: &str, certs: &Path, renames: &[(&str, &str)]) -> Zenoh
         text = text.replace(from, to);
     }
     toml::from_str::<ConfigFile>(&text).unwrap_or_else(|e| panic!("{file}: {e}")).zenoh
-}
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
 /// The cloud's example router settings listening on `port`, optionally without ACL.

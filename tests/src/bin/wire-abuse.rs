@@ -41,8 +41,7 @@ async fn main() -> anyhow::Result<()> {
     let keys = KeySpace::new(args.key_prefix.clone())?;
     let robot = RobotId::new(args.robot_id.clone())?;
     let connect: Vec<&str> = args.connect.iter().map(String::as_str).collect();
-    let config = ZenohSettings::peer(&[], &connect).to_config()?;
-    let session = zenoh::open(config).await.map_err(|e| anyhow::anyhow!("zenoh open: {e}"))?;
+    let session = lac_shared::process::open_session(&ZenohSettings::peer(&[], &connect)).await?;
     // Let the routes to the subscribers and queryables settle.
     tokio::time::sleep(Duration::from_secs(2)).await;
     let mut rng = SmallRng::seed_from_u64(args.seed);
