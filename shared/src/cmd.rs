@@ -19,6 +19,11 @@ pub struct VelocityCommand {
 }
 
 impl VelocityCommand {
+    /// A command of these velocities with stamp 0.
+    pub const fn new(linear_x: f64, linear_y: f64, angular_z: f64) -> Self {
+        VelocityCommand { stamp: 0.0, linear_x, linear_y, angular_z }
+    }
+
     /// A zero-velocity command at `stamp`.
     pub fn stop(stamp: f64) -> Self {
         VelocityCommand { stamp, ..Default::default() }

@@ -136,12 +136,48 @@ pub struct Pose2 {
 }
 
 impl Pose2 {
+    pub const fn new(x: f64, y: f64, yaw: f64) -> Self {
+        Pose2 { x, y, yaw }
+    }
+
     /// Checks that all three components are finite.
     pub fn validate(&self, field: &str) -> Result<(), WireError> {
         check_finite(&format!("{field}.x"), self.x)?;
         check_finite(&format!("{field}.y"), self.y)?;
         check_finite(&format!("{field}.yaw"), self.yaw)
     }
+}
+
+/// Wraps an angle (radians) into (-pi, pi]: the workspace's one angle range. Headings in
+/// poses, yaw errors and the controller's heading costs all use it.
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let r = a.rem_euclid(TAU);
+    if r > PI { r - TAU } else { r }
+}
+
+/// [`wrap_angle`] in `f32` for the controller: the same range (-pi, pi], computed as
+/// `a - 2 pi k` with one rounding call (k the nearest integer to `a / 2 pi`, halves
+/// rounded down so that an odd multiple of pi maps to +pi).
+#[inline(always)]
+pub fn wrap_angle_f32(a: f32) -> f32 {
+    use std::f32::consts::TAU;
+    let turns = a * (1.0 / TAU);
+    let mut k = turns.round();
+    if k - turns == 0.5 {
+        k -= 1.0;
+    }
+    a - TAU * k
+}
+
+/// `|wrap_angle(a)|` in `f32` without a rounding call, so it vectorises in the
+/// controller's sample lanes; valid for |a| < 64 * 2 pi. The magnitude does not depend
+/// on which end of the range an odd multiple of pi maps to.
+#[inline(always)]
+pub fn wrapped_angle_magnitude_f32(a: f32) -> f32 {
+    use std::f32::consts::TAU;
+    let k = (a * (1.0 / TAU) + 64.5) as i32 - 64;
+    (a - TAU * k as f32).abs()
 }
 
 /// Pinhole intrinsics of the (depth-aligned) camera image, in pixels.
@@ -275,5 +311,39 @@ mod tests {
         assert!(Pose2 { x: 1.0, y: 2.0, yaw: 3.0 }.validate("robot_pose").is_ok());
         let err = Pose2 { x: 1.0, y: f64::NAN, yaw: 0.0 }.validate("robot_pose").unwrap_err();
         assert_eq!(err.field(), Some("robot_pose.y"));
+    }
+
+    #[test]
+    fn wrap_angle_range_is_minus_pi_exclusive_to_pi_inclusive() {
+        use std::f64::consts::{PI, TAU};
+        assert_eq!(wrap_angle(PI), PI);
+        assert_eq!(wrap_angle(-PI), PI);
+        assert_eq!(wrap_angle(0.0), 0.0);
+        assert_eq!(wrap_angle(TAU), 0.0);
+        for i in -20_000..=20_000 {
+            let a = f64::from(i) * 0.003;
+            let w = wrap_angle(a);
+            assert!(w > -PI && w <= PI, "wrap_angle({a}) = {w}");
+            assert!((a.cos() - w.cos()).abs() < 1e-9 && (a.sin() - w.sin()).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn f32_twins_agree_with_wrap_angle() {
+        use std::f32::consts::PI;
+        assert_eq!(wrap_angle_f32(PI), PI);
+        assert_eq!(wrap_angle_f32(-PI), PI);
+        assert_eq!(wrap_angle_f32(0.0), 0.0);
+        // |a| < 64 * 2 pi, the domain of the lane version.
+        for i in -40_000..=40_000 {
+            let a = i as f32 * 0.01;
+            let reference = wrap_angle(f64::from(a));
+            let near_end = (reference.abs() - std::f64::consts::PI).abs() < 1e-4;
+            let w = f64::from(wrap_angle_f32(a));
+            assert!(w > -f64::from(PI) && w <= f64::from(PI), "wrap_angle_f32({a}) = {w}");
+            assert!(near_end || (w - reference).abs() < 2e-4, "{a}: {w} vs {reference}");
+            let m = f64::from(wrapped_angle_magnitude_f32(a));
+            assert!((m - reference.abs()).abs() < 2e-4, "{a}: |{m}| vs {reference}");
+        }
     }
 }

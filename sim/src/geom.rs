@@ -1,6 +1,8 @@
-//! Small geometry kit for the simulator: 2-D vectors and poses on the floor plane,
-//! 3-D vectors, rotation matrices, unit quaternions (w, x, y, z) and rigid poses.
+//! Small geometry kit for the simulator: 2-D vectors on the floor plane, 3-D vectors,
+//! rotation matrices, unit quaternions (w, x, y, z), and the vector geometry of
+//! `lac_shared`'s `Pose2` and `Pose3` (the poses the simulator uses).
 
+pub use lac_shared::{Pose2, Pose3};
 use serde::{Deserialize, Serialize};
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -90,47 +92,75 @@ impl Neg for Vec2 {
     }
 }
 
-/// A pose on the floor plane: position and heading (radians, counter-clockwise from +x).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Pose2 {
-    pub x: f64,
-    pub y: f64,
-    pub yaw: f64,
+/// The simulator's vector geometry of `lac_shared`'s planar pose (position and heading,
+/// radians counter-clockwise from +x).
+pub trait PlanarPose {
+    fn position(&self) -> Vec2;
+    /// Maps a point from this pose's frame into the parent frame.
+    fn transform_point(&self, local: Vec2) -> Vec2;
+    /// Maps a point from the parent frame into this pose's frame.
+    fn inverse_transform_point(&self, world: Vec2) -> Vec2;
+    /// The full 3-D pose of this planar pose (on the floor, z = 0).
+    fn to_pose3(&self) -> Pose3;
 }
 
-impl Pose2 {
-    pub const fn new(x: f64, y: f64, yaw: f64) -> Self {
-        Self { x, y, yaw }
-    }
-
-    pub fn position(&self) -> Vec2 {
+impl PlanarPose for Pose2 {
+    fn position(&self) -> Vec2 {
         Vec2::new(self.x, self.y)
     }
 
-    /// Maps a point from this pose's frame into the parent frame.
-    pub fn transform_point(&self, local: Vec2) -> Vec2 {
+    fn transform_point(&self, local: Vec2) -> Vec2 {
         local.rotated(self.yaw) + self.position()
     }
 
-    /// Maps a point from the parent frame into this pose's frame.
-    pub fn inverse_transform_point(&self, world: Vec2) -> Vec2 {
+    fn inverse_transform_point(&self, world: Vec2) -> Vec2 {
         (world - self.position()).rotated(-self.yaw)
     }
 
-    /// The full 3-D pose of this planar pose (on the floor, z = 0).
-    pub fn to_pose3(&self) -> Pose3 {
-        Pose3 { translation: Vec3::new(self.x, self.y, 0.0), rotation: Quat::from_yaw(self.yaw) }
+    fn to_pose3(&self) -> Pose3 {
+        Pose3::from_xyz_yaw(self.x, self.y, 0.0, self.yaw)
     }
 }
 
-/// Wraps an angle into (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let mut r = a.rem_euclid(two_pi);
-    if r > std::f64::consts::PI {
-        r -= two_pi;
+/// The simulator's vector geometry of `lac_shared`'s rigid pose.
+pub trait RigidPose {
+    /// The pose of `translation` and `rotation`.
+    fn from_parts(translation: Vec3, rotation: Quat) -> Pose3;
+    fn translation_vec(&self) -> Vec3;
+    fn rotation_quat(&self) -> Quat;
+    /// Maps a point from the child frame into the parent frame.
+    fn apply(&self, p: Vec3) -> Vec3;
+    /// `self * child` through rotation matrices (the rotation re-derived with Shepperd's
+    /// method, w >= 0): the composition the renderer's camera pose has always used.
+    fn compose_rigid(&self, child: &Pose3) -> Pose3;
+}
+
+impl RigidPose for Pose3 {
+    fn from_parts(translation: Vec3, rotation: Quat) -> Pose3 {
+        Pose3 { translation: translation.to_array(), rotation: rotation.to_array() }
     }
-    r
+
+    fn translation_vec(&self) -> Vec3 {
+        let [x, y, z] = self.translation;
+        Vec3::new(x, y, z)
+    }
+
+    fn rotation_quat(&self) -> Quat {
+        let [w, x, y, z] = self.rotation;
+        Quat { w, x, y, z }
+    }
+
+    fn apply(&self, p: Vec3) -> Vec3 {
+        self.rotation_quat().to_mat3().mul_vec(p) + self.translation_vec()
+    }
+
+    fn compose_rigid(&self, child: &Pose3) -> Pose3 {
+        let r = self.rotation_quat().to_mat3();
+        Pose3::from_parts(
+            r.mul_vec(child.translation_vec()) + self.translation_vec(),
+            Quat::from_mat3(&r.mul_mat(&child.rotation_quat().to_mat3())),
+        )
+    }
 }
 
 /// A 3-D vector (metres).
@@ -349,32 +379,6 @@ impl Quat {
     }
 }
 
-/// A rigid transform child -> parent: `p_parent = rotation * p_child + translation`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Pose3 {
-    pub translation: Vec3,
-    pub rotation: Quat,
-}
-
-impl Pose3 {
-    pub fn new(translation: Vec3, rotation: Quat) -> Self {
-        Self { translation, rotation }
-    }
-
-    pub fn transform_point(&self, p: Vec3) -> Vec3 {
-        self.rotation.to_mat3().mul_vec(p) + self.translation
-    }
-
-    /// `self * child`: the child pose expressed in this pose's parent frame.
-    pub fn compose(&self, child: &Pose3) -> Pose3 {
-        let r = self.rotation.to_mat3();
-        Pose3 {
-            translation: r.mul_vec(child.translation) + self.translation,
-            rotation: Quat::from_mat3(&r.mul_mat(&child.rotation.to_mat3())),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -398,19 +402,24 @@ mod tests {
     #[test]
     fn pose_composition_applies_child_then_parent() {
         let parent = Pose2::new(1.0, 2.0, std::f64::consts::FRAC_PI_2).to_pose3();
-        let child = Pose3::new(Vec3::new(0.5, 0.0, 0.3), Quat::IDENTITY);
-        let p = parent.compose(&child).transform_point(Vec3::new(1.0, 0.0, 0.0));
-        let q = parent.transform_point(child.transform_point(Vec3::new(1.0, 0.0, 0.0)));
+        let child = Pose3::from_parts(Vec3::new(0.5, 0.0, 0.3), Quat::IDENTITY);
+        let p = parent.compose_rigid(&child).apply(Vec3::new(1.0, 0.0, 0.0));
+        let q = parent.apply(child.apply(Vec3::new(1.0, 0.0, 0.0)));
         assert!((p - q).norm() < 1e-12);
         assert!((p - Vec3::new(1.0, 3.5, 0.3)).norm() < 1e-12);
     }
 
     #[test]
-    fn wrap_angle_stays_in_range() {
-        for a in [-10.0, -std::f64::consts::PI, 0.0, 3.0, 7.0, 100.0] {
-            let w = wrap_angle(a);
-            assert!(w > -std::f64::consts::PI - 1e-12 && w <= std::f64::consts::PI);
-            assert!((a.cos() - w.cos()).abs() < 1e-9 && (a.sin() - w.sin()).abs() < 1e-9);
-        }
+    fn rigid_composition_agrees_with_the_wire_composition() {
+        let parent = Pose2::new(-1.0, 0.5, 2.5).to_pose3();
+        let child = Pose3::from_parts(
+            Vec3::new(0.3, -0.1, 0.6),
+            Quat::from_mat3(&Mat3::rot_z(0.4).mul_mat(&Mat3::rot_y(0.2))),
+        );
+        let p = Vec3::new(0.7, -0.2, 1.1);
+        let ours = parent.compose_rigid(&child).apply(p);
+        let [x, y, z] = parent.compose(&child).transform_point(p.to_array());
+        let wire = Vec3::new(x, y, z);
+        assert!((ours - wire).norm() < 1e-12);
     }
 }

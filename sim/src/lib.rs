@@ -1,13 +1,12 @@
 //! The LaC simulator: worlds, a ray-cast RGB-D camera, a Go1-sized robot and the
 //! paper's scenarios, speaking the same protocol as a robot driver.
 //!
-//! A run loads a [`Scenario`], clones its [`World`], puts a [`Robot`] at a route's start,
-//! and loops with a virtual clock: [`Robot::step`] with the controller's command,
-//! [`World::step`] with the robot's pose (events fire by time or distance),
-//! [`collision::first_contact`], and [`Renderer::render_robot`] at the camera rate.
+//! A run builds a [`stepper::WorldStepper`] on a route of a [`Scenario`] and loops with a
+//! virtual clock: the stepper drives the [`Robot`] with the controller's latest command,
+//! steps the [`World`] (events fire by time or distance), checks contact, goal and time
+//! limit; [`Renderer::render_robot`] renders at the camera rate.
 
 pub mod collision;
-pub mod events;
 pub mod experiment;
 pub mod font;
 pub mod geom;
@@ -15,12 +14,15 @@ pub mod render;
 pub mod robot;
 pub mod scenario;
 pub mod serve;
+pub mod stepper;
 pub mod world;
 
 pub use collision::Contact;
-pub use events::{Action, Event, FiredEvent, Trigger};
-pub use geom::{Pose2, Pose3, Quat, Vec2, Vec3};
+pub use geom::{PlanarPose, Quat, RigidPose, Vec2, Vec3};
+pub use lac_shared::{Pose2, Pose3, VelocityCommand};
 pub use render::{Annotation, CameraConfig, Intrinsics, RenderError, RenderedFrame, Renderer};
-pub use robot::{CameraMount, DriveModel, Robot, RobotConfig, RobotLimits, VelocityCommand};
+pub use robot::{CameraMount, DriveModel, Robot, RobotConfig, RobotLimits};
 pub use scenario::{Route, Scenario, ScenarioError};
+pub use world::events;
+pub use world::events::{Action, Event, FiredEvent, Trigger};
 pub use world::{Object, Shape, World};

@@ -1,7 +1,9 @@
 //! The simulated robot: a Go1-sized circular footprint driven by velocity commands under
 //! velocity and acceleration limits (unicycle or holonomic), and the camera mounted on it.
 
-use crate::geom::{Mat3, Pose2, Pose3, Quat, Vec3, wrap_angle};
+use crate::geom::{Mat3, PlanarPose, Quat, RigidPose, Vec3};
+use lac_shared::geometry::wrap_angle;
+use lac_shared::{Pose2, Pose3, VelocityCommand};
 use serde::{Deserialize, Serialize};
 
 /// How velocity commands move the base.
@@ -75,7 +77,7 @@ impl CameraMount {
         let r = Mat3::rot_z(self.yaw_deg.to_radians())
             .mul_mat(&Mat3::rot_y(self.pitch_deg.to_radians()))
             .mul_mat(&optical_in_base);
-        Pose3::new(Vec3::new(self.x, self.y, self.z), Quat::from_mat3(&r))
+        Pose3::from_parts(Vec3::new(self.x, self.y, self.z), Quat::from_mat3(&r))
     }
 }
 
@@ -101,20 +103,6 @@ impl Default for RobotConfig {
             limits: RobotLimits::default(),
             camera: CameraMount::default(),
         }
-    }
-}
-
-/// A velocity command in the base frame (m/s, m/s, rad/s).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct VelocityCommand {
-    pub linear_x: f64,
-    pub linear_y: f64,
-    pub angular_z: f64,
-}
-
-impl VelocityCommand {
-    pub fn new(linear_x: f64, linear_y: f64, angular_z: f64) -> Self {
-        Self { linear_x, linear_y, angular_z }
     }
 }
 
@@ -165,6 +153,7 @@ impl Robot {
         let l = &self.config.limits;
         let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
         VelocityCommand {
+            stamp: cmd.stamp,
             linear_x: finite(cmd.linear_x).clamp(-l.max_backward, l.max_forward),
             linear_y: match self.config.drive {
                 DriveModel::Unicycle => 0.0,
@@ -190,7 +179,7 @@ impl Robot {
             let (vy, ay) = ramp(self.velocity.linear_y, target.linear_y, l.max_linear_accel, h);
             let (wz, aw) = ramp(self.velocity.angular_z, target.angular_z, l.max_angular_accel, h);
             self.advance_pose(ax, ay, aw, h);
-            self.velocity = VelocityCommand { linear_x: vx, linear_y: vy, angular_z: wz };
+            self.velocity = VelocityCommand::new(vx, vy, wz);
         }
     }
 
@@ -221,7 +210,7 @@ impl Robot {
 
     /// The camera's optical frame in the world.
     pub fn camera_in_world(&self) -> Pose3 {
-        self.base_in_world().compose(&self.camera_to_base())
+        self.base_in_world().compose_rigid(&self.camera_to_base())
     }
 }
 

@@ -2,7 +2,9 @@
 //! (with depth noise), however often it is run.
 
 use lac_sim::collision::first_contact;
-use lac_sim::{CameraConfig, RenderedFrame, Renderer, Robot, Scenario, VelocityCommand};
+use lac_sim::{
+    CameraConfig, PlanarPose, RenderedFrame, Renderer, Robot, Scenario, VelocityCommand,
+};
 
 /// Frames, robot poses (x, y, yaw) and fired events of one run.
 struct Run {

@@ -233,7 +233,7 @@ fn wire_frame_validates_and_survives_the_binary_codec() {
     assert_eq!(back, wire);
     assert_eq!(back.header.seq, 17);
     assert_eq!(back.header.intrinsics.fx, frame.intrinsics.fx);
-    assert_eq!(back.header.camera_to_base.rotation, frame.camera_to_base.rotation.to_array());
+    assert_eq!(back.header.camera_to_base.rotation, frame.camera_to_base.rotation);
     let labels = back.labels.unwrap();
     assert_eq!(labels.ids, frame.labels);
     let chair = frame.annotation_by_label("chair with a seated person").unwrap();

@@ -5,7 +5,7 @@
 mod common;
 
 use common::{camera, camera_origin, mount, normalized, ray, scenario};
-use lac_sim::{Pose2, Pose3, Renderer, Vec3, World};
+use lac_sim::{Pose2, Pose3, Renderer, RigidPose, Vec3, World};
 
 const WALL: &str = r#"
 [[walls]]
@@ -239,7 +239,7 @@ fn rotate(q: lac_sim::Quat, p: Vec3) -> Vec3 {
 }
 
 fn apply(pose: &Pose3, p: Vec3) -> Vec3 {
-    rotate(pose.rotation, p) + pose.translation
+    rotate(pose.rotation_quat(), p) + pose.translation_vec()
 }
 
 #[test]
@@ -253,9 +253,9 @@ fn depth_unprojected_with_the_reported_intrinsics_and_poses_lands_on_the_surface
     assert_eq!((k.width, k.height), (48, 36));
     assert!((k.cx - 23.5).abs() < 1e-12 && (k.cy - 17.5).abs() < 1e-12);
     assert!((k.fx - 24.0 / 35f64.to_radians().tan()).abs() < 1e-9 && k.fx == k.fy);
-    let q = frame.camera_to_base.rotation;
+    let q = frame.camera_to_base.rotation_quat();
     assert!(((q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z) - 1.0).abs() < 1e-12);
-    assert_eq!(frame.base_in_world.translation, Vec3::new(-0.7, 1.3, 0.0));
+    assert_eq!(frame.base_in_world.translation_vec(), Vec3::new(-0.7, 1.3, 0.0));
     let (mut on_wall, mut on_floor) = (0, 0);
     for v in 0..k.height {
         for u in 0..k.width {

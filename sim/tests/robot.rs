@@ -3,7 +3,8 @@
 //! camera mount's frames.
 
 use lac_sim::{
-    CameraMount, DriveModel, Pose2, Robot, RobotConfig, RobotLimits, Vec3, VelocityCommand,
+    CameraMount, DriveModel, PlanarPose, Pose2, RigidPose, Robot, RobotConfig, RobotLimits, Vec3,
+    VelocityCommand,
 };
 
 fn limits() -> RobotLimits {
@@ -84,7 +85,7 @@ fn steady_velocities_trace_a_circle_of_radius_v_over_omega() {
         assert!((r.pose().position().distance(centre) - radius).abs() < 1e-9);
     }
     // After 7 s the heading has advanced by 3.5 rad.
-    let dyaw = lac_sim::geom::wrap_angle(r.pose().yaw - p0.yaw - 3.5);
+    let dyaw = lac_shared::geometry::wrap_angle(r.pose().yaw - p0.yaw - 3.5);
     assert!(dyaw.abs() < 1e-9);
 }
 
@@ -131,22 +132,22 @@ fn rotate(q: lac_sim::Quat, p: Vec3) -> Vec3 {
 fn camera_mount_maps_the_optical_axes_into_the_base_frame() {
     let level = CameraMount { x: 0.3, y: 0.05, z: 0.5, pitch_deg: 0.0, yaw_deg: 0.0 };
     let t = level.camera_to_base();
-    assert_eq!(t.translation, Vec3::new(0.3, 0.05, 0.5));
+    assert_eq!(t.translation_vec(), Vec3::new(0.3, 0.05, 0.5));
     let close = |a: Vec3, b: Vec3| (a - b).norm() < 1e-12;
     // Optical z forward = base +x, optical x right = base -y, optical y down = base -z.
-    assert!(close(rotate(t.rotation, Vec3::new(0.0, 0.0, 1.0)), Vec3::new(1.0, 0.0, 0.0)));
-    assert!(close(rotate(t.rotation, Vec3::new(1.0, 0.0, 0.0)), Vec3::new(0.0, -1.0, 0.0)));
-    assert!(close(rotate(t.rotation, Vec3::new(0.0, 1.0, 0.0)), Vec3::new(0.0, 0.0, -1.0)));
+    assert!(close(rotate(t.rotation_quat(), Vec3::new(0.0, 0.0, 1.0)), Vec3::new(1.0, 0.0, 0.0)));
+    assert!(close(rotate(t.rotation_quat(), Vec3::new(1.0, 0.0, 0.0)), Vec3::new(0.0, -1.0, 0.0)));
+    assert!(close(rotate(t.rotation_quat(), Vec3::new(0.0, 1.0, 0.0)), Vec3::new(0.0, 0.0, -1.0)));
     let p = 20f64.to_radians();
     let pitched = CameraMount { pitch_deg: 20.0, ..level }.camera_to_base();
     assert!(close(
-        rotate(pitched.rotation, Vec3::new(0.0, 0.0, 1.0)),
+        rotate(pitched.rotation_quat(), Vec3::new(0.0, 0.0, 1.0)),
         Vec3::new(p.cos(), 0.0, -p.sin())
     ));
     let y = 30f64.to_radians();
     let turned = CameraMount { yaw_deg: 30.0, ..level }.camera_to_base();
     assert!(close(
-        rotate(turned.rotation, Vec3::new(0.0, 0.0, 1.0)),
+        rotate(turned.rotation_quat(), Vec3::new(0.0, 0.0, 1.0)),
         Vec3::new(y.cos(), y.sin(), 0.0)
     ));
     // In the world: base at (2, 3) facing +y puts the camera 0.3 m further along +y.
@@ -155,6 +156,6 @@ fn camera_mount_maps_the_optical_axes_into_the_base_frame() {
         Pose2::new(2.0, 3.0, std::f64::consts::FRAC_PI_2),
     );
     let cam = r.camera_in_world();
-    assert!(close(cam.translation, Vec3::new(2.0 - 0.05, 3.3, 0.5)));
-    assert!(close(rotate(cam.rotation, Vec3::new(0.0, 0.0, 1.0)), Vec3::new(0.0, 1.0, 0.0)));
+    assert!(close(cam.translation_vec(), Vec3::new(2.0 - 0.05, 3.3, 0.5)));
+    assert!(close(rotate(cam.rotation_quat(), Vec3::new(0.0, 0.0, 1.0)), Vec3::new(0.0, 1.0, 0.0)));
 }

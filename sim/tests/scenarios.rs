@@ -5,7 +5,7 @@
 
 use lac_sim::collision::first_contact;
 use lac_sim::scenario::BUILTIN;
-use lac_sim::{Pose2, Renderer, Route, Scenario, Vec2, World};
+use lac_sim::{PlanarPose, Pose2, Renderer, Route, Scenario, Vec2, World};
 use proptest::prelude::*;
 
 const DT: f64 = 0.05;

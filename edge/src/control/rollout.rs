@@ -2,6 +2,7 @@
 //! controls by the velocity box and the acceleration step, integrate the model and
 //! accumulate every critic, writing the bounded controls and the total cost in place.
 
+use lac_shared::geometry::wrapped_angle_magnitude_f32;
 use rand::Rng;
 use rand::rngs::SmallRng;
 use rand_distr::StandardNormal;
@@ -57,11 +58,8 @@ pub(crate) fn dist(dx: f32, dy: f32) -> f32 {
     (dx * dx + dy * dy).sqrt()
 }
 
-#[inline(always)]
-pub(crate) fn wrap_angle(a: f32) -> f32 {
-    use std::f32::consts::TAU;
-    a - TAU * (a * (1.0 / TAU)).round()
-}
+/// The workspace's one angle wrap (range (-pi, pi]), in `f32`.
+pub(crate) use lac_shared::geometry::wrap_angle_f32 as wrap_angle;
 
 /// Samples advanced together, structure-of-arrays, so the per-step arithmetic runs as
 /// SIMD across samples (the gathers from the fields stay scalar).
@@ -81,14 +79,6 @@ fn fmax(a: f32, b: f32) -> f32 {
 #[inline(always)]
 fn bound_lane(want: f32, prev: f32, lo: f32, hi: f32, step: f32) -> f32 {
     fmin(fmax(fmin(fmax(want, lo), hi), prev - step), prev + step)
-}
-
-/// `wrap_angle` without a rounding call, valid for |a| < 64 * 2 pi.
-#[inline(always)]
-fn wrap_lane(a: f32) -> f32 {
-    use std::f32::consts::TAU;
-    let k = (a * (1.0 / TAU) + 64.5) as i32 - 64;
-    a - TAU * k as f32
 }
 
 /// Samples, bounds and scores every sample of one chunk. `controls` holds `costs.len()`
@@ -245,7 +235,7 @@ fn rollout_block<const HOLO: bool>(
         }
         if plan.heading_weight > 0.0 {
             for l in 0..L {
-                head[l] += wrap_lane(yaw[l] - plan.goal_yaw).abs();
+                head[l] += wrapped_angle_magnitude_f32(yaw[l] - plan.goal_yaw);
             }
         }
     }

@@ -3,7 +3,7 @@
 
 use anyhow::{Context, bail};
 use lac_sim::collision::first_contact;
-use lac_sim::{CameraConfig, Renderer, Robot, Scenario};
+use lac_sim::{CameraConfig, PlanarPose, Renderer, Robot, Scenario};
 use std::time::Instant;
 
 #[derive(Debug, clap::Args)]

@@ -4,20 +4,21 @@
 
 use std::collections::BTreeMap;
 
-use lac_reason::oracle::{ModelledLatency, SceneOracle};
 use lac_edge::core::{EdgeConfig, EdgeCore, PlanState};
 use lac_edge::map::{CostMapEngine, EventGaussian, GridGeometry};
 use lac_edge::perceive::LabelImageSegmenter;
+use lac_reason::oracle::{ModelledLatency, SceneOracle};
 use lac_shared::{Goal, HazardReport};
 use rand::{Rng, SeedableRng, rngs::SmallRng};
 use serde::{Deserialize, Serialize};
 
 use super::e2map::{E2MapConfig, event_gaussians, prebuilt_map};
 use super::method::Method;
-use crate::collision::{clearance_to, first_contact, is_obstacle};
-use crate::render::{CameraConfig, Renderer};
-use crate::robot::{Robot, VelocityCommand};
+use crate::collision::{clearance_to, is_obstacle};
+use crate::geom::PlanarPose;
+use crate::render::{CameraConfig, DEFAULT_CAMERA_RATE_HZ, Renderer};
 use crate::scenario::Scenario;
+use crate::stepper::{CollisionInfo, DEFAULT_PHYSICS_DT_S, StepperSettings, WorldStepper};
 
 /// Settings shared by every run of an experiment.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,8 +52,8 @@ impl Default for RunConfig {
         Self {
             edge,
             camera: CameraConfig::default(),
-            camera_rate_hz: 10.0,
-            physics_dt_s: 0.02,
+            camera_rate_hz: DEFAULT_CAMERA_RATE_HZ,
+            physics_dt_s: DEFAULT_PHYSICS_DT_S,
             vlm_latency_s: 4.0,
             vlm_jitter_s: 0.5,
             e2map: E2MapConfig::default(),
@@ -60,16 +61,6 @@ impl Default for RunConfig {
             encounter_clearance_m: 0.15,
         }
     }
-}
-
-/// Where a run ended against an object.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CollisionInfo {
-    pub object: String,
-    pub label: String,
-    pub time_s: f64,
-    pub x: f64,
-    pub y: f64,
 }
 
 /// The record of one run.
@@ -171,12 +162,10 @@ pub fn run_once(
     experience: &mut Vec<EventGaussian>,
 ) -> anyhow::Result<RunResult> {
     let scenario = spec.scenario;
-    let route = scenario
-        .routes
-        .get(spec.route)
-        .ok_or_else(|| anyhow::anyhow!("scenario {} has no route {}", scenario.name, spec.route))?;
-    let mut world = scenario.world.clone();
-    let mut robot = Robot::new(scenario.robot, route.start);
+    // The edge answers every frame, so its latest command holds until the next one.
+    let settings = StepperSettings { physics_dt_s: config.physics_dt_s, cmd_timeout_s: None };
+    let mut stepper = WorldStepper::new(scenario, spec.route, settings)?;
+    let route = stepper.route().clone();
     let mut camera = config.camera;
     camera.seed = spec.seed;
     let renderer = Renderer::new(camera)?;
@@ -216,18 +205,17 @@ pub fn run_once(
     let mut min_clearance: BTreeMap<String, f64> = BTreeMap::new();
     let mut rng = SmallRng::seed_from_u64(spec.seed ^ 0x9e37_79b9_7f4a_7c15);
     let mut pending: Vec<(f64, HazardReport)> = Vec::new();
-    let mut cmd = VelocityCommand::default();
     let frame_period = 1.0 / config.camera_rate_hz;
-    let (mut t, mut next_frame, mut seq) = (0.0f64, 0.0f64, 0u64);
+    let (mut next_frame, mut seq) = (0.0f64, 0u64);
     let mut trajectory = vec![(start.x, start.y)];
     let mut strip: Vec<StripFrame> = Vec::new();
     let mut candidates: Vec<StripFrame> = Vec::new();
-    let mut collision = None;
     let mut success = false;
     let mut near_missed: Vec<usize> = Vec::new();
     let mut added = 0usize;
     let mut reports = 0u64;
-    while t <= route.time_limit_s {
+    while !stepper.timed_out() {
+        let t = stepper.time();
         if t + 1e-9 >= next_frame {
             pending.sort_by(|a, b| a.0.total_cmp(&b.0));
             while pending.first().is_some_and(|p| p.0 <= t) {
@@ -236,12 +224,12 @@ pub fn run_once(
                     reports += 1;
                 }
             }
-            let rendered = renderer.render_robot(&world, &robot, seq);
+            let rendered = renderer.render_robot(stepper.world(), stepper.robot(), seq);
             let mut frame = rendered.to_rgbd(&edge.robot_id);
             frame.header.stamp = t;
             seq += 1;
             let out = core.on_frame(&frame, t)?;
-            cmd = VelocityCommand::new(out.cmd.linear_x, out.cmd.linear_y, out.cmd.angular_z);
+            stepper.apply_command(out.cmd, t);
             if let Some(keyframe) = out.keyframe {
                 let latency =
                     config.vlm_latency_s + rng.random_range(-1.0..=1.0) * config.vlm_jitter_s;
@@ -262,10 +250,9 @@ pub fn run_once(
             }
             next_frame += frame_period;
         }
-        robot.step(robot.clamp_command(cmd), config.physics_dt_s);
-        t += config.physics_dt_s;
-        world.step(config.physics_dt_s, robot.pose());
-        let pos = robot.pose().position();
+        let step = stepper.step();
+        let world = stepper.world();
+        let pos = stepper.robot().pose().position();
         if trajectory.last().is_none_or(|&(x, y)| (x - pos.x).hypot(y - pos.y) >= 0.02) {
             trajectory.push((pos.x, pos.y));
         }
@@ -278,12 +265,10 @@ pub fn run_once(
                 *e = e.min(c);
             }
         }
-        if let Some(contact) =
-            first_contact(&world, pos, scenario.robot.radius, scenario.robot.height)
-        {
+        if let Some(contact) = step.contact {
             if spec.method.learns_from_events() {
                 let g = event_gaussians(
-                    &world,
+                    world,
                     contact.object,
                     pos,
                     config.e2map.collision_emotion,
@@ -292,13 +277,6 @@ pub fn run_once(
                 added += g.len();
                 experience.extend(g);
             }
-            collision = Some(CollisionInfo {
-                object: contact.name,
-                label: contact.label,
-                time_s: t,
-                x: pos.x,
-                y: pos.y,
-            });
             break;
         }
         if spec.method.learns_from_events() {
@@ -311,7 +289,7 @@ pub fn run_once(
                 {
                     near_missed.push(i);
                     let g = event_gaussians(
-                        &world,
+                        world,
                         i,
                         pos,
                         config.e2map.near_miss_emotion,
@@ -322,7 +300,7 @@ pub fn run_once(
                 }
             }
         }
-        if route.is_reached(pos) {
+        if step.reached_goal {
             success = true;
             break;
         }
@@ -340,6 +318,7 @@ pub fn run_once(
     let hazard_encounters =
         min_clearance.values().filter(|&&c| c < config.encounter_clearance_m).count();
     let counters = core.counters();
+    let collision = stepper.collisions().first().cloned();
     Ok(RunResult {
         scenario: scenario.name.clone(),
         route: route.name.clone(),
@@ -349,11 +328,11 @@ pub fn run_once(
         success: success && collision.is_none(),
         timed_out: !success && collision.is_none(),
         collision,
-        time_s: t,
+        time_s: stepper.time(),
         path_length_m: path_length,
         min_clearance_m: min_clearance,
         hazard_encounters,
-        events: world.fired_events().iter().map(|e| (e.name.clone(), e.time)).collect(),
+        events: stepper.world().fired_events().iter().map(|e| (e.name.clone(), e.time)).collect(),
         keyframes: counters.get("keyframes_sent").copied().unwrap_or(0),
         reports,
         experience_added: added,

@@ -7,6 +7,9 @@ use serde::{Deserialize, Serialize};
 /// Largest image side accepted.
 pub const MAX_SIDE: u32 = 4096;
 
+/// Camera frame rate of the simulator's drivers (experiment and serve), Hz.
+pub const DEFAULT_CAMERA_RATE_HZ: f64 = 10.0;
+
 /// Camera settings; the frame rate is the caller's business.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -3,6 +3,7 @@
 //! frame.json (annotations, intrinsics, poses).
 
 use super::frame::RenderedFrame;
+use crate::geom::{Pose3, RigidPose};
 use image::{ImageBuffer, Luma, Rgb};
 use std::path::{Path, PathBuf};
 
@@ -96,8 +97,8 @@ pub fn write_frame(frame: &RenderedFrame, dir: &Path) -> Result<Vec<PathBuf>, Ex
         "width": w,
         "height": h,
         "intrinsics": frame.intrinsics,
-        "camera_to_base": frame.camera_to_base,
-        "base_in_world": frame.base_in_world,
+        "camera_to_base": pose_json(&frame.camera_to_base),
+        "base_in_world": pose_json(&frame.base_in_world),
         "instances": frame.instances,
         "annotations": frame.annotations,
     });
@@ -106,4 +107,9 @@ pub fn write_frame(frame: &RenderedFrame, dir: &Path) -> Result<Vec<PathBuf>, Ex
         .map_err(|source| ExportError::Io { path: path.clone(), source })?;
     written.push(path);
     Ok(written)
+}
+
+/// A pose in `frame.json`: translation `{x, y, z}` and rotation `{w, x, y, z}`.
+fn pose_json(pose: &Pose3) -> serde_json::Value {
+    serde_json::json!({ "translation": pose.translation_vec(), "rotation": pose.rotation_quat() })
 }

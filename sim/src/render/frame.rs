@@ -2,7 +2,7 @@
 //! the visible objects, intrinsics and the poses the edge needs to project depth.
 
 use super::camera::Intrinsics;
-use crate::geom::Pose3;
+use crate::geom::{Pose3, RigidPose};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -50,7 +50,7 @@ pub struct RenderedFrame {
 impl RenderedFrame {
     /// Camera optical frame in the world.
     pub fn camera_in_world(&self) -> Pose3 {
-        self.base_in_world.compose(&self.camera_to_base)
+        self.base_in_world.compose_rigid(&self.camera_to_base)
     }
 
     /// Depth of pixel (u, v) in metres, `None` for no return or outside the image.

@@ -11,11 +11,11 @@ pub mod scene;
 pub mod shade;
 pub mod wire;
 
-pub use camera::{CameraConfig, Intrinsics};
+pub use camera::{CameraConfig, DEFAULT_CAMERA_RATE_HZ, Intrinsics};
 pub use export::{ExportError, write_frame};
 pub use frame::{Annotation, RenderedFrame};
 
-use crate::geom::{Mat3, Pose2, Pose3, Vec3};
+use crate::geom::{Mat3, PlanarPose, Pose2, Pose3, RigidPose, Vec3};
 use crate::robot::Robot;
 use crate::world::World;
 use rand::SeedableRng;
@@ -97,9 +97,9 @@ impl Renderer {
         camera_to_base: Pose3,
         seq: u64,
     ) -> RenderedFrame {
-        let cam = base_in_world.compose(&camera_to_base);
-        let r_wc = cam.rotation.to_mat3();
-        let origin = cam.translation;
+        let cam = base_in_world.compose_rigid(&camera_to_base);
+        let r_wc = cam.rotation_quat().to_mat3();
+        let origin = cam.translation_vec();
         let k = self.intrinsics;
         let scene = scene::prepare(world, origin, &r_wc, &k);
         let (w, h) = (k.width as usize, k.height as usize);

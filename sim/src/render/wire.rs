@@ -3,18 +3,11 @@
 //! truth label image and the annotations of the objects in view.
 
 use super::frame::RenderedFrame;
-use crate::geom::Pose3;
 use lac_shared::frame::{
     Annotation as WireAnnotation, ColorImage, DepthImage, FrameHeader, InstanceLabel, LabelImage,
     RgbdFrame,
 };
-use lac_shared::geometry::{CameraIntrinsics, Pose3 as WirePose3};
-
-impl From<&Pose3> for WirePose3 {
-    fn from(p: &Pose3) -> WirePose3 {
-        WirePose3 { translation: p.translation.to_array(), rotation: p.rotation.to_array() }
-    }
-}
+use lac_shared::geometry::CameraIntrinsics;
 
 impl RenderedFrame {
     /// The wire frame of this rendering, published as robot `robot_id`.
@@ -33,8 +26,8 @@ impl RenderedFrame {
                     cx: k.cx,
                     cy: k.cy,
                 },
-                camera_to_base: (&self.camera_to_base).into(),
-                base_in_world: (&self.base_in_world).into(),
+                camera_to_base: self.camera_to_base,
+                base_in_world: self.base_in_world,
             },
             color: ColorImage::rgb8(self.width, self.height, self.rgb.clone()),
             depth: DepthImage::millimetres(self.width, self.height, self.depth_mm.clone()),

@@ -6,9 +6,9 @@ use super::file::{
     WallFile,
 };
 use super::{Route, Scenario, ScenarioError};
-use crate::events::{Action, Event, EventQueue, ObjectChanges, ScheduledAction, Trigger};
 use crate::font;
 use crate::geom::{Pose2, Vec2};
+use crate::world::events::{Action, Event, EventQueue, ObjectChanges, ScheduledAction, Trigger};
 use crate::world::shape::{is_simple_polygon, signed_area};
 use crate::world::{Appearance, Object, Shape, Sign, SignFaces, World};
 use std::collections::{BTreeMap, HashMap};

@@ -7,7 +7,7 @@ pub mod file;
 
 pub use build::{MAX_OBJECTS, MAX_POLYGON_VERTICES, MAX_SIGN_CHARS};
 
-use crate::geom::{Pose2, Vec2};
+use crate::geom::{PlanarPose, Pose2, Vec2};
 use crate::robot::RobotConfig;
 use crate::world::World;
 use std::path::Path;

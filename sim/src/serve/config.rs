@@ -7,9 +7,9 @@ use anyhow::{Context, anyhow};
 use lac_shared::{KeySpace, RobotId, ZenohSettings};
 use serde::Deserialize;
 
-use super::core::CoreSettings;
 use super::observed::DEFAULT_COSTMAP_RING;
-use crate::render::CameraConfig;
+use crate::render::{CameraConfig, DEFAULT_CAMERA_RATE_HZ};
+use crate::stepper::{DEFAULT_CMD_TIMEOUT_S, DEFAULT_PHYSICS_DT_S, StepperSettings};
 
 /// Default HTTP address of the status server.
 pub const DEFAULT_HTTP: &str = "127.0.0.1:8090";
@@ -54,19 +54,18 @@ pub struct ServeConfig {
 
 impl Default for ServeConfig {
     fn default() -> Self {
-        let run = crate::experiment::RunConfig::default();
         Self {
             robot_id: "go1".into(),
             key_prefix: lac_shared::keys::DEFAULT_PREFIX.into(),
             realtime_factor: 1.0,
-            camera_rate_hz: run.camera_rate_hz,
-            physics_dt_s: run.physics_dt_s,
-            cmd_timeout_s: 0.5,
+            camera_rate_hz: DEFAULT_CAMERA_RATE_HZ,
+            physics_dt_s: DEFAULT_PHYSICS_DT_S,
+            cmd_timeout_s: DEFAULT_CMD_TIMEOUT_S,
             status_rate_hz: 2.0,
             http: DEFAULT_HTTP.into(),
             costmap_rate_window_s: 2.0,
             costmap_ring: DEFAULT_COSTMAP_RING,
-            camera: run.camera,
+            camera: CameraConfig::default(),
             zenoh: ZenohSettings::default(),
         }
     }
@@ -109,8 +108,8 @@ impl ServeConfig {
         RobotId::new(self.robot_id.clone()).map_err(|e| anyhow!("`robot_id`: {e}"))
     }
 
-    pub fn core_settings(&self) -> CoreSettings {
-        CoreSettings { physics_dt_s: self.physics_dt_s, cmd_timeout_s: self.cmd_timeout_s }
+    pub fn stepper_settings(&self) -> StepperSettings {
+        StepperSettings { physics_dt_s: self.physics_dt_s, cmd_timeout_s: Some(self.cmd_timeout_s) }
     }
 }
 

@@ -15,16 +15,16 @@ use zenoh::sample::SampleKind;
 
 use super::clock::SimClock;
 use super::config::{ServeConfig, sim_status_key};
-use super::core::ServeCore;
 use super::frames::{FrameSink, RenderJob, spawn_renderer};
 use super::observed::EdgeObservations;
 use super::publish::{publish_goals, publish_status};
 use super::signals::Signals;
+use super::snapshot::CoreSnapshot;
 use super::state::{Counters, SharedState, lock};
 use super::world_loop::WorldLoop;
 use crate::render::Renderer;
-use crate::robot::VelocityCommand;
 use crate::scenario::Scenario;
+use crate::stepper::WorldStepper;
 
 /// How long shutdown waits for the world and render threads.
 const SHUTDOWN_WAIT: Duration = Duration::from_secs(10);
@@ -56,19 +56,19 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
     config.validate()?;
     let keys = config.keys()?;
     let id = config.robot()?;
-    let core = ServeCore::new(&scenario, route, config.core_settings())?;
+    let stepper = WorldStepper::new(&scenario, route, config.stepper_settings())?;
     let renderer = Renderer::new(config.camera).context("`camera`")?;
-    let goal = core.route().goal;
+    let goal = stepper.route().goal;
     let goal = Goal { x: goal.x, y: goal.y, yaw: None };
     let started = Instant::now();
     let shared = Arc::new(SharedState {
         started,
         scenario: scenario.name.clone(),
-        route: core.route().name.clone(),
+        route: stepper.route().name.clone(),
         robot_id: id.to_string(),
         rate_window_s: config.costmap_rate_window_s,
         clock: Mutex::new(SimClock::new(config.realtime_factor, started)),
-        core: Mutex::new(core.snapshot()),
+        core: Mutex::new(CoreSnapshot::of(&stepper)),
         observed: Mutex::new(EdgeObservations::new(config.costmap_ring)),
         counters: Counters::default(),
         shutdown: Default::default(),
@@ -93,7 +93,7 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
         .context("cannot start the render thread")?;
 
     let limits = Limits::default();
-    let (cmd_tx, cmd_rx) = mpsc::channel::<VelocityCommand>();
+    let (cmd_tx, cmd_rx) = mpsc::channel::<lac_shared::VelocityCommand>();
     let cmd_sub = {
         let (shared, limits) = (shared.clone(), limits.clone());
         session
@@ -103,8 +103,7 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
                 match lac_shared::VelocityCommand::decode(&bytes, &limits) {
                     Ok(c) => {
                         Counters::bump(&shared.counters.cmd_received);
-                        let cmd = VelocityCommand::new(c.linear_x, c.linear_y, c.angular_z);
-                        let _ = cmd_tx.send(cmd);
+                        let _ = cmd_tx.send(c);
                     }
                     Err(e) => {
                         let n = shared.counters.cmd_rejected.fetch_add(1, Ordering::Relaxed) + 1;
@@ -199,7 +198,7 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
 
     let (finish_tx, mut finish_rx) = tokio::sync::oneshot::channel::<()>();
     let world_loop = WorldLoop {
-        core,
+        stepper,
         shared: shared.clone(),
         commands: cmd_rx,
         render: job_tx,

@@ -8,8 +8,8 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::clock::SimClock;
-use super::core::CoreSnapshot;
 use super::observed::{EdgeObservations, ObservationCounts};
+use super::snapshot::CoreSnapshot;
 
 /// Monotonic counters since start.
 #[derive(Debug, Default)]

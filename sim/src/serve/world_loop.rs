@@ -1,4 +1,4 @@
-//! The real-time loop around the core: steps physics to the clock's simulated time,
+//! The real-time loop around the world stepper: steps physics to the clock's simulated time,
 //! applies the newest command, offers frames to the render thread at the camera rate
 //! (counting skipped ones when behind or busy), and refreshes the shared snapshot.
 
@@ -8,10 +8,12 @@ use std::time::{Duration, Instant};
 
 use tracing::info;
 
-use super::core::ServeCore;
+use lac_shared::VelocityCommand;
+
 use super::frames::RenderJob;
+use super::snapshot::CoreSnapshot;
 use super::state::{SharedState, lock};
-use crate::robot::VelocityCommand;
+use crate::stepper::WorldStepper;
 
 /// Longest sleep between iterations (commands, pause and shutdown are seen this quickly).
 const MAX_SLEEP: Duration = Duration::from_millis(20);
@@ -21,7 +23,7 @@ const TIME_EPS: f64 = 1e-9;
 
 /// The parts the loop owns.
 pub struct WorldLoop {
-    pub core: ServeCore,
+    pub stepper: WorldStepper,
     pub shared: Arc<SharedState>,
     pub commands: Receiver<VelocityCommand>,
     pub render: SyncSender<RenderJob>,
@@ -44,26 +46,26 @@ impl WorldLoop {
     /// Runs until shutdown is requested or the render thread goes away.
     pub fn run(mut self) {
         let period = 1.0 / self.camera_rate_hz;
-        let dt = self.core.settings().physics_dt_s;
+        let dt = self.stepper.settings().physics_dt_s;
         let (mut next_frame, mut seq) = (0.0f64, 0u64);
         let mut finished_reported = false;
         while !self.shared.is_shutting_down() {
             let now = Instant::now();
             let clock = *lock(&self.shared.clock);
             if let Some(cmd) = self.commands.try_iter().last() {
-                let t = self.core.time();
-                self.core.apply_command(cmd, t);
+                let t = self.stepper.time();
+                self.stepper.apply_command(cmd, t);
             }
             if !clock.is_paused() {
-                self.core.advance_to(clock.sim_at(now), MAX_STEPS_PER_ITERATION);
-                if let Some((late, next)) = frame_due(self.core.time(), next_frame, period) {
+                self.stepper.advance_to(clock.sim_at(now), MAX_STEPS_PER_ITERATION);
+                if let Some((late, next)) = frame_due(self.stepper.time(), next_frame, period) {
                     next_frame = next;
                     let mut skipped = late;
                     let job = RenderJob {
-                        world: self.core.world().clone(),
-                        robot: self.core.robot().clone(),
+                        world: self.stepper.world().clone(),
+                        robot: self.stepper.robot().clone(),
                         seq,
-                        stamp: self.core.time(),
+                        stamp: self.stepper.time(),
                     };
                     match self.render.try_send(job) {
                         Ok(()) => seq += 1,
@@ -76,10 +78,10 @@ impl WorldLoop {
                         .fetch_add(skipped, std::sync::atomic::Ordering::Relaxed);
                 }
             }
-            *lock(&self.shared.core) = self.core.snapshot();
-            if self.core.finished() && !finished_reported {
+            *lock(&self.shared.core) = CoreSnapshot::of(&self.stepper);
+            if self.stepper.finished() && !finished_reported {
                 finished_reported = true;
-                let s = self.core.snapshot();
+                let s = CoreSnapshot::of(&self.stepper);
                 info!(
                     sim_time_s = s.sim_time_s,
                     goal_reached = s.goal_reached,
@@ -91,7 +93,7 @@ impl WorldLoop {
                     f();
                 }
             }
-            let next_t = (self.core.time() + dt).min(next_frame);
+            let next_t = (self.stepper.time() + dt).min(next_frame);
             let wake = clock.wall_at(next_t).map_or(now + MAX_SLEEP, |w| w.min(now + MAX_SLEEP));
             let pause = wake.saturating_duration_since(Instant::now());
             if !pause.is_zero() {

@@ -1,14 +1,15 @@
 //! The 2.5-D world: walls and objects extruded from floor footprints, their current
 //! state, and the event queue that changes them as simulated time advances.
 
+pub mod events;
 pub mod object;
 pub mod shape;
 
 pub use object::{Object, RotationMotion, Sign, SignFaces, TranslationMotion};
 pub use shape::{Obb, PlacedShape, Shape};
 
-use crate::events::{Action, EventQueue, FiredEvent, PendingAction};
-use crate::geom::{Pose2, Vec2};
+use crate::geom::{PlanarPose, Pose2, Vec2};
+use events::{Action, EventQueue, FiredEvent, PendingAction};
 
 /// Colours of the parts of the scene that are not objects.
 #[derive(Debug, Clone, Copy, PartialEq)]

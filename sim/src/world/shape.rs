@@ -2,7 +2,7 @@
 //! in the world, signed distances from points (for collision and triggers) and the
 //! crossings of a ray's floor projection with their outline (for rendering).
 
-use crate::geom::{Pose2, Vec2};
+use crate::geom::{PlanarPose, Pose2, Vec2};
 
 /// An object's footprint in its own frame (metres).
 #[derive(Debug, Clone, PartialEq)]

@@ -2,9 +2,9 @@
 //! or an object) and the actions they start (swing, slide, change, appear, vanish).
 //! Everything is a function of simulated time, so runs are deterministic.
 
+use super::object::{Object, Sign};
+use super::shape::Shape;
 use crate::geom::Vec2;
-use crate::world::object::{Object, Sign};
-use crate::world::shape::Shape;
 use std::collections::BTreeMap;
 
 /// Tolerance of time comparisons (seconds), so that a clock advanced by repeated steps

@@ -1,0 +1,199 @@
+//! The one world stepper of the simulator: a robot on one route of a scenario, stepped at
+//! the physics rate with the latest velocity command (and an optional command watchdog),
+//! the world's events, collision halt, goal and time-limit bookkeeping. No clocks,
+//! threads or I/O: callers pass time. `experiment`, `serve` and later drivers use it.
+
+mod outcome;
+mod settings;
+
+pub use outcome::{CollisionInfo, StepOutcome};
+pub use settings::{DEFAULT_CMD_TIMEOUT_S, DEFAULT_PHYSICS_DT_S, StepperError, StepperSettings};
+
+use lac_shared::VelocityCommand;
+
+use crate::collision::first_contact;
+use crate::geom::PlanarPose;
+use crate::robot::Robot;
+use crate::scenario::{Route, Scenario};
+use crate::world::World;
+
+/// Tolerance of the watchdog's and `advance_to`'s time comparisons (seconds).
+const TIME_EPS: f64 = 1e-9;
+
+/// The simulated world, robot and run bookkeeping of one route.
+#[derive(Debug, Clone)]
+pub struct WorldStepper {
+    route: Route,
+    world: World,
+    robot: Robot,
+    settings: StepperSettings,
+    time_s: f64,
+    /// The latest command and the simulated time it arrived.
+    command: Option<(VelocityCommand, f64)>,
+    collisions: Vec<CollisionInfo>,
+    halted: bool,
+    /// Distance driven before a halt reset the robot's odometer with its velocity.
+    odometer_before_halt_m: f64,
+    goal_time_s: Option<f64>,
+    timed_out: bool,
+}
+
+impl WorldStepper {
+    /// The robot at the start of route `route`, at rest, at time 0.
+    pub fn new(
+        scenario: &Scenario,
+        route: usize,
+        settings: StepperSettings,
+    ) -> Result<Self, StepperError> {
+        settings.validate()?;
+        let route = scenario
+            .routes
+            .get(route)
+            .ok_or_else(|| StepperError::NoRoute { scenario: scenario.name.clone(), route })?
+            .clone();
+        Ok(Self {
+            robot: Robot::new(scenario.robot, route.start),
+            world: scenario.world.clone(),
+            route,
+            settings,
+            time_s: 0.0,
+            command: None,
+            collisions: Vec::new(),
+            halted: false,
+            odometer_before_halt_m: 0.0,
+            goal_time_s: None,
+            timed_out: false,
+        })
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time_s
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    pub fn route(&self) -> &Route {
+        &self.route
+    }
+
+    pub fn settings(&self) -> StepperSettings {
+        self.settings
+    }
+
+    /// Takes `cmd` as the latest command, received at simulated time `now`.
+    pub fn apply_command(&mut self, cmd: VelocityCommand, now: f64) {
+        self.command = Some((cmd, now));
+    }
+
+    /// Simulated seconds since the last command arrived.
+    pub fn command_age(&self) -> Option<f64> {
+        self.command.map(|(_, at)| (self.time_s - at).max(0.0))
+    }
+
+    /// No command drives the robot because none came yet or the latest is too old
+    /// (never while halted: then the collision stops it).
+    pub fn watchdog_stopped(&self) -> bool {
+        !self.halted && !self.command_fresh()
+    }
+
+    /// The latest command exists and is younger than the timeout (if any).
+    fn command_fresh(&self) -> bool {
+        match (self.command, self.settings.cmd_timeout_s) {
+            (None, _) => false,
+            (Some(_), None) => true,
+            (Some((_, at)), Some(timeout)) => self.time_s - at < timeout - TIME_EPS,
+        }
+    }
+
+    /// The command that drives the robot now: the latest one through the robot's clamp,
+    /// or zero when halted or when the watchdog stopped it.
+    pub fn effective_command(&self) -> VelocityCommand {
+        match self.command {
+            Some((cmd, _)) if !self.halted && self.command_fresh() => self.robot.clamp_command(cmd),
+            _ => VelocityCommand::default(),
+        }
+    }
+
+    /// One physics step: drive, move the world (events), then check contact, goal and
+    /// time limit at the new time. A contact halts the robot for good.
+    pub fn step(&mut self) -> StepOutcome {
+        let dt = self.settings.physics_dt_s;
+        if !self.halted {
+            let cmd = self.effective_command();
+            self.robot.step(cmd, dt);
+        }
+        self.time_s += dt;
+        self.world.step(dt, self.robot.pose());
+        let mut outcome = StepOutcome::default();
+        let robot = *self.robot.config();
+        let pos = self.robot.pose().position();
+        if !self.halted
+            && let Some(contact) = first_contact(&self.world, pos, robot.radius, robot.height)
+        {
+            self.collisions.push(CollisionInfo {
+                object: contact.name.clone(),
+                label: contact.label.clone(),
+                time_s: self.time_s,
+                x: pos.x,
+                y: pos.y,
+            });
+            self.halted = true;
+            self.odometer_before_halt_m += self.robot.odometer();
+            let pose = self.robot.pose();
+            self.robot.reset(pose);
+            outcome.contact = Some(contact);
+        }
+        if self.goal_time_s.is_none() && !self.halted && self.route.is_reached(pos) {
+            self.goal_time_s = Some(self.time_s);
+            outcome.reached_goal = true;
+        }
+        if self.goal_time_s.is_none() && !self.timed_out && self.time_s > self.route.time_limit_s {
+            self.timed_out = true;
+        }
+        outcome
+    }
+
+    /// Steps while a whole physics step fits before simulated time `t`, at most
+    /// `max_steps` times; returns the steps taken.
+    pub fn advance_to(&mut self, t: f64, max_steps: usize) -> usize {
+        let mut n = 0;
+        while n < max_steps && self.time_s + self.settings.physics_dt_s <= t + TIME_EPS {
+            self.step();
+            n += 1;
+        }
+        n
+    }
+
+    pub fn collisions(&self) -> &[CollisionInfo] {
+        &self.collisions
+    }
+
+    pub fn halted(&self) -> bool {
+        self.halted
+    }
+
+    /// Distance driven so far, across a collision halt.
+    pub fn odometer(&self) -> f64 {
+        self.odometer_before_halt_m + self.robot.odometer()
+    }
+
+    pub fn goal_time(&self) -> Option<f64> {
+        self.goal_time_s
+    }
+
+    /// Simulated time passed the route's time limit before the goal was reached.
+    pub fn timed_out(&self) -> bool {
+        self.timed_out
+    }
+
+    /// Goal reached, collision, or time limit passed.
+    pub fn finished(&self) -> bool {
+        self.halted || self.goal_time_s.is_some() || self.timed_out
+    }
+}
