@@ -7,13 +7,9 @@ use lac_shared::{
     Hazard, HazardReport, KeySpace, KeyframeRequest, Limits, RobotId, VelocityCommand,
     ZenohSettings,
 };
+use lac_tests::free_port;
 use std::time::{Duration, Instant};
 use zenoh::Wait;
-
-fn free_port() -> u16 {
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind an ephemeral port");
-    listener.local_addr().expect("local address").port()
-}
 
 fn open(settings: &ZenohSettings) -> zenoh::Session {
     let config = settings.to_config().expect("valid settings");
