@@ -7,11 +7,16 @@ use crate::metrics::Metrics;
 use crate::reason::ReasonError;
 use crate::state::{FleetFull, FleetState};
 use lac_shared::codec::{decode_json, encode_json};
+use lac_shared::process::WarnThrottle;
 use lac_shared::{
     CostMapMsg, EdgeStatus, HazardReport, KeySpace, KeyframeRequest, Limits, ParsedKey,
 };
 use serde_json::json;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// One warning per cause per this long; the rest go to debug, counted in the next line.
+pub const WARN_INTERVAL: Duration = Duration::from_secs(1);
 
 /// Why a keyframe query is refused before reasoning.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -90,12 +95,6 @@ impl Answer {
     }
 }
 
-/// Whether the `count`-th rejection of a cause is logged as a warning: the 1st, 2nd,
-/// 4th, 8th ... so a flood of bad input cannot flood the log.
-pub fn warn_on(count: u64) -> bool {
-    count.is_power_of_two()
-}
-
 /// Checks keyframe queries, cost maps, edge status and edge liveliness, and admits their
 /// robots to the fleet state. Messages on keys of another kind are ignored.
 pub struct ReasonIntake {
@@ -103,13 +102,17 @@ pub struct ReasonIntake {
     limits: Limits,
     fleet: Arc<FleetState>,
     metrics: Arc<Metrics>,
+    throttle: Mutex<WarnThrottle>,
 }
 
-/// A refused query: the reason, and how many of its kind there were so far.
+/// A refused query: the reason, how many of its kind there were so far, and whether it
+/// is logged as a warning (`Some(warnings of its kind held back since the last one)`),
+/// so a flood of bad input cannot flood the log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Refused {
     pub rejection: Rejection,
     pub count: u64,
+    pub warn: Option<u64>,
 }
 
 impl ReasonIntake {
@@ -119,7 +122,13 @@ impl ReasonIntake {
         fleet: Arc<FleetState>,
         metrics: Arc<Metrics>,
     ) -> Self {
-        Self { keys, limits, fleet, metrics }
+        Self {
+            keys,
+            limits,
+            fleet,
+            metrics,
+            throttle: Mutex::new(WarnThrottle::new(WARN_INTERVAL)),
+        }
     }
 
     pub fn fleet(&self) -> &Arc<FleetState> {
@@ -134,10 +143,7 @@ impl ReasonIntake {
         payload: Option<&[u8]>,
         now_ms: u64,
     ) -> Result<KeyframeRequest, Refused> {
-        self.check(key, payload, now_ms).map_err(|rejection| {
-            let count = self.metrics.rejected(rejection.kind());
-            Refused { rejection, count }
-        })
+        self.check(key, payload, now_ms).map_err(|rejection| self.refused(rejection, now_ms))
     }
 
     /// A cost map published on `key`, recorded in the fleet state.
@@ -152,7 +158,7 @@ impl ReasonIntake {
             }
             Err(e) => Err(Rejection::CostmapInvalid(e.to_string())),
         };
-        self.counted(checked)
+        self.counted(checked, now_ms)
     }
 
     /// An edge status published on `key`, recorded in the fleet state.
@@ -168,7 +174,7 @@ impl ReasonIntake {
             ))),
             Err(e) => Err(Rejection::StatusInvalid(e.to_string())),
         };
-        self.counted(checked)
+        self.counted(checked, now_ms)
     }
 
     /// An edge's liveliness token on `key` appearing (`alive`) or going away.
@@ -178,14 +184,22 @@ impl ReasonIntake {
             .fleet
             .edge_liveliness(id.as_str(), alive, now_ms)
             .map_err(Rejection::LivelinessFleetFull);
-        self.counted(checked)
+        self.counted(checked, now_ms)
     }
 
-    fn counted(&self, checked: Result<(), Rejection>) -> Result<(), Refused> {
-        checked.map_err(|rejection| {
-            let count = self.metrics.rejected(rejection.kind());
-            Refused { rejection, count }
-        })
+    fn counted(&self, checked: Result<(), Rejection>, now_ms: u64) -> Result<(), Refused> {
+        checked.map_err(|rejection| self.refused(rejection, now_ms))
+    }
+
+    /// Counts a refusal and decides whether it is worth a warning at `now_ms`.
+    fn refused(&self, rejection: Rejection, now_ms: u64) -> Refused {
+        let count = self.metrics.rejected(rejection.kind());
+        let warn = match self.throttle.lock() {
+            Ok(mut throttle) => throttle.allow(rejection.kind(), Duration::from_millis(now_ms)),
+            // A poisoned throttle only loses log lines, never the count.
+            Err(_) => None,
+        };
+        Refused { rejection, count, warn }
     }
 
     fn check(
@@ -325,7 +339,18 @@ mod tests {
         };
         let body: serde_json::Value = serde_json::from_slice(&body).unwrap();
         assert_eq!(body["error"], "shutting_down");
-        let warned: Vec<u64> = (1..=20).filter(|&n| warn_on(n)).collect();
-        assert_eq!(warned, [1, 2, 4, 8, 16]);
+    }
+
+    #[test]
+    fn refusals_warn_once_per_interval_with_the_count_held_back() {
+        let metrics = Arc::new(Metrics::new());
+        let fleet = Arc::new(FleetState::new(Default::default(), metrics.clone()));
+        let intake = ReasonIntake::new(KeySpace::default(), Limits::default(), fleet, metrics);
+        let refuse = |now_ms| intake.accept("lac/not/a/reason/key", None, now_ms).unwrap_err();
+        assert_eq!(refuse(1_000).warn, Some(0));
+        assert_eq!(refuse(1_500).warn, None);
+        assert_eq!(refuse(1_900).warn, None);
+        let third = refuse(2_000);
+        assert_eq!((third.warn, third.count), (Some(2), 4));
     }
 }

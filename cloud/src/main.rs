@@ -8,6 +8,7 @@ use lac_cloud::metrics::Metrics;
 use lac_cloud::service::{RunningCloud, build_backend};
 use lac_cloud::state::FleetState;
 use lac_shared::KeyframeRequest;
+use lac_shared::process::ShutdownSignals;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -76,34 +77,6 @@ fn load_config(path: Option<&PathBuf>, base_url: Option<String>) -> anyhow::Resu
     Ok(config)
 }
 
-fn init_logging(default: &str) {
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
-    tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .init();
-}
-
-async fn wait_for_signal() {
-    let terminate = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut signal) => {
-                signal.recv().await;
-            }
-            Err(e) => {
-                tracing::error!(error = %e, "cannot watch SIGTERM");
-                std::future::pending::<()>().await;
-            }
-        }
-    };
-    tokio::select! {
-        _ = terminate => tracing::info!("SIGTERM received, shutting down"),
-        _ = tokio::signal::ctrl_c() => tracing::info!("interrupt received, shutting down"),
-    }
-}
-
 async fn serve(
     mut config: CloudConfig,
     backend: Option<Backend>,
@@ -120,8 +93,11 @@ async fn serve(
         config.http.listen = addr;
     }
     config.validate()?;
+    // Registered before start-up, so a signal during it is a clean stop too.
+    let mut signals = ShutdownSignals::new().context("cannot watch SIGTERM and SIGINT")?;
     let cloud = RunningCloud::start(config).await.context("cannot start the cloud")?;
-    wait_for_signal().await;
+    let signal = signals.next().await;
+    tracing::info!("{signal} received, shutting down");
     cloud.shutdown().await;
     Ok(())
 }
@@ -166,7 +142,7 @@ async fn reason_once(
 fn main() -> ExitCode {
     let cli = Cli::parse();
     // `reason` keeps stderr for its one-line error unless RUST_LOG asks for more.
-    init_logging(match cli.command {
+    lac_shared::process::init_logging(match cli.command {
         Command::Serve { .. } => "info,zenoh=warn",
         Command::Reason { .. } => "off",
     });

@@ -5,7 +5,7 @@
 
 use crate::config::{BackendKind, CloudConfig};
 use crate::http::{AppState, router};
-use crate::intake::{Answer, ReasonIntake, Refused, warn_on};
+use crate::intake::{Answer, ReasonIntake, Refused};
 use crate::metrics::Metrics;
 use crate::reason::BoxFuture;
 use crate::reason::prompts::Prompts;
@@ -153,10 +153,10 @@ async fn answer(query: zenoh::query::Query, ctx: Arc<QueryContext>) {
         now_unix_ms(),
     ) {
         Ok(keyframe) => keyframe,
-        Err(Refused { rejection, count }) => {
+        Err(Refused { rejection, count, warn }) => {
             let (kind, key) = (rejection.kind(), query.key_expr());
-            if warn_on(count) {
-                tracing::warn!(%key, kind, message = %rejection, count, "rejected keyframe query");
+            if let Some(suppressed) = warn {
+                tracing::warn!(%key, kind, message = %rejection, count, suppressed, "rejected keyframe query");
             } else {
                 tracing::debug!(%key, kind, message = %rejection, count, "rejected keyframe query");
             }
@@ -177,10 +177,10 @@ async fn answer(query: zenoh::query::Query, ctx: Arc<QueryContext>) {
 
 /// Logs a refused published message (the intake counted it), throttled per cause.
 fn log_refused(key: &str, checked: Result<(), Refused>) {
-    if let Err(Refused { rejection, count }) = checked {
+    if let Err(Refused { rejection, count, warn }) = checked {
         let kind = rejection.kind();
-        if warn_on(count) {
-            tracing::warn!(key, kind, message = %rejection, count, "ignored message");
+        if let Some(suppressed) = warn {
+            tracing::warn!(key, kind, message = %rejection, count, suppressed, "ignored message");
         } else {
             tracing::debug!(key, kind, message = %rejection, count, "ignored message");
         }
@@ -204,10 +204,9 @@ impl RunningCloud {
         let scheduler =
             Scheduler::with_observer(backend, metrics.clone(), recorder, config.service.max_robots);
 
-        let zenoh_config =
-            config.zenoh.to_config().map_err(|e| ServiceError::Zenoh(e.to_string()))?;
-        let session =
-            zenoh::open(zenoh_config).await.map_err(|e| ServiceError::Zenoh(e.to_string()))?;
+        let session = lac_shared::process::open_session(&config.zenoh)
+            .await
+            .map_err(|e| ServiceError::Zenoh(e.to_string()))?;
         let keys = config.keys.clone();
         let zerr = |e: zenoh::Error| ServiceError::Zenoh(e.to_string());
 

@@ -5,10 +5,11 @@
 
 mod common;
 
-use common::{cloud_config, edge_session, free_port, jpeg, keyframe, query_reason, wait_for_cloud};
+use common::{cloud_config, edge_session, jpeg, keyframe, query_reason, wait_for_cloud};
 use lac_cloud::config::BackendKind;
 use lac_cloud::service::RunningCloud;
 use lac_shared::{Annotation, CostMapMsg, KeySpace, Pose2, RobotId};
+use lac_tests::free_port;
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Duration;

@@ -4,10 +4,11 @@
 
 mod common;
 
-use common::{EVALUATOR_OK, Fixture, REASONER_OK, Scripted, cloud_config, free_port, jpeg};
+use common::{EVALUATOR_OK, Fixture, REASONER_OK, Scripted, cloud_config, jpeg};
 use lac_cloud::service::RunningCloud;
 use lac_cloud::vlm::RetryPolicy;
 use lac_shared::HazardReport;
+use lac_tests::free_port;
 use serde_json::Value;
 
 const TOKEN: &str = "dashboard-secret";

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{cloud_config, edge_session, free_port, jpeg, keyframe, query_reason, wait_for_cloud};
+use common::{cloud_config, edge_session, jpeg, keyframe, query_reason, wait_for_cloud};
 use lac_cloud::config::BackendKind;
 use lac_cloud::intake::ReasonIntake;
 use lac_cloud::metrics::Metrics;
@@ -14,6 +14,7 @@ use lac_cloud::schedule::Scheduler;
 use lac_cloud::service::RunningCloud;
 use lac_cloud::state::{FleetLimits, FleetState};
 use lac_shared::{KeySpace, Limits, RobotId};
+use lac_tests::free_port;
 use std::sync::Arc;
 use std::time::Duration;
 

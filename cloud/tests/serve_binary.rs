@@ -4,7 +4,8 @@
 
 mod common;
 
-use common::{edge_session, free_port, jpeg, keyframe, query_reason, wait_for_cloud};
+use common::{edge_session, jpeg, keyframe, query_reason, wait_for_cloud};
+use lac_tests::free_port;
 use std::io::{Read, Write};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};

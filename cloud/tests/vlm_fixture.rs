@@ -305,7 +305,7 @@ async fn json_mode_and_side_by_side_evaluator_input() {
 
 #[tokio::test(flavor = "multi_thread")]
 async fn unreachable_endpoint_is_a_connect_error() {
-    let port = common::free_port();
+    let port = lac_tests::free_port();
     let vlm = VlmSettings {
         base_url: format!("http://127.0.0.1:{port}/v1"),
         retry: RetryPolicy {

@@ -4,12 +4,11 @@
 
 mod common;
 
-use common::{
-    cloud_config, edge_session, free_port, jpeg, keyframe, query_raw, query_reason, wait_for_cloud,
-};
+use common::{cloud_config, edge_session, jpeg, keyframe, query_raw, query_reason, wait_for_cloud};
 use lac_cloud::config::BackendKind;
 use lac_cloud::service::RunningCloud;
 use lac_shared::{Annotation, KeySpace, RobotId};
+use lac_tests::free_port;
 use std::time::{Duration, Instant};
 
 fn annotated(robot: &str, seq: u64) -> lac_shared::KeyframeRequest {

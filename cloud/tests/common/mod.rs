@@ -142,11 +142,6 @@ pub fn keyframe(robot: &str, seq: u64, jpeg: Vec<u8>, previous: &[&str]) -> Keyf
     }
 }
 
-/// A TCP port that was free a moment ago on 127.0.0.1.
-pub fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-
 pub const REASONER_OK: &str = r#"{"description":"A corridor with a door.","object_list":["closed door","wall"],"hazard_reasoning":"The closed door may swing open into the corridor.","hazardous_objects":["closed door","Wet floor sign"]}"#;
 pub const EVALUATOR_OK: &str = r#"{"evaluations":[{"label":"closed door","anxiety_reasoning":"It may open into me.","anxiety_score":2},{"label":"wet floor sign","anxiety_reasoning":"I may slip.","anxiety_score":"3"}]}"#;
 
@@ -154,7 +149,7 @@ pub const EVALUATOR_OK: &str = r#"{"evaluations":[{"label":"closed door","anxiet
 /// HTTP on a free loopback port, the report log in `dir`.
 pub fn cloud_config(zenoh_port: u16, dir: &std::path::Path) -> lac_cloud::config::CloudConfig {
     let mut config = lac_cloud::config::CloudConfig {
-        zenoh: lac_shared::ZenohSettings::peer(&[&format!("tcp/127.0.0.1:{zenoh_port}")], &[]),
+        zenoh: lac_tests::loopback_peer(Some(zenoh_port), &[]),
         ..Default::default()
     };
     config.http.listen = "127.0.0.1:0".parse().unwrap();
@@ -166,8 +161,7 @@ pub fn cloud_config(zenoh_port: u16, dir: &std::path::Path) -> lac_cloud::config
 
 /// A zenoh peer that connects to the cloud at `zenoh_port` (multicast off).
 pub async fn edge_session(zenoh_port: u16) -> zenoh::Session {
-    let settings = lac_shared::ZenohSettings::peer(&[], &[&format!("tcp/127.0.0.1:{zenoh_port}")]);
-    zenoh::open(settings.to_config().unwrap()).await.unwrap()
+    lac_shared::process::open_session(&lac_tests::loopback_peer(None, &[zenoh_port])).await.unwrap()
 }
 
 /// Waits until the cloud's liveliness token is visible from `session`.
