@@ -11,6 +11,9 @@ use crate::plan::PlannerConfig;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EdgeConfig {
+    /// Robot id, checked against frames and reports. Not a key of the core's table:
+    /// configuration files give it at their top level (`robot_id`), the loader fills it.
+    #[serde(skip)]
     pub robot_id: String,
     pub map: MapConfig,
     pub planner: PlannerConfig,

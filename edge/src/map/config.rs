@@ -152,7 +152,7 @@ impl Default for HazardConfig {
 
 /// What happens to an accepted hazard cell that is in view but no longer seen as hazard.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case", tag = "policy")]
+#[serde(rename_all = "kebab-case", tag = "policy", deny_unknown_fields)]
 pub enum ForgettingPolicy {
     /// Keep it forever (the paper).
     #[default]
@@ -163,7 +163,7 @@ pub enum ForgettingPolicy {
 
 /// How each anxiety level's sigma is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "method")]
+#[serde(rename_all = "kebab-case", tag = "method", deny_unknown_fields)]
 pub enum SigmaMethod {
     /// One sigma per level a = 1, 2, 3 (reference: 0.15, 0.20, 0.25 m).
     Fixed { sigmas_m: [f64; 3] },

@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 use std::time::Duration;
 
+use lac_shared::process::WarnThrottle;
 use lac_shared::{EdgeStatus, Goal};
 use tracing::{info, warn};
 
@@ -14,7 +15,6 @@ use super::config::NodeConfig;
 use super::input::{Input, SnapshotWrite};
 use super::robot_clock::RobotClock;
 use super::timers::Timers;
-use super::warn_limit::WarnLimiter;
 use crate::core::{Counter, EdgeCore, SharedClock};
 
 /// Clock readings of the frame whose outputs the shell is sending.
@@ -47,7 +47,7 @@ pub struct EdgeNode {
     /// Stage timings measured around the core, merged into status (`decode`, `publish`, ...).
     pub(super) io_ms: BTreeMap<String, f64>,
     pub(super) window: Window,
-    pub(super) warn_limit: WarnLimiter,
+    pub(super) warn_limit: WarnThrottle,
     pub(super) sending: Option<FrameTiming>,
     pub(super) stopping: bool,
 }
@@ -60,7 +60,7 @@ impl EdgeNode {
         let now = clock.now();
         Self {
             timers: Timers::new(now, &config.periods),
-            warn_limit: WarnLimiter::new(config.warn_interval),
+            warn_limit: WarnThrottle::new(config.warn_interval),
             robot_clock: RobotClock::new(started),
             cloud_tokens: CloudTokens::default(),
             io_ms: BTreeMap::new(),

@@ -12,7 +12,6 @@ pub mod query_replies;
 pub mod restore;
 pub mod robot_clock;
 pub mod timers;
-pub mod warn_limit;
 
 mod cloud_tokens;
 mod frame_input;

@@ -58,6 +58,7 @@ enum Bench {
 }
 
 fn main() -> anyhow::Result<()> {
+    lac_shared::process::init_logging("info,zenoh=warn");
     match Cli::parse().command {
         Bench::Frame { json, frames } => frame::run(json, frames),
         Bench::Map { json, quick, case } => map::run(json, quick, case.as_deref()),

@@ -28,6 +28,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    lac_shared::process::init_logging("info,zenoh=warn");
     let result = match cli.command {
         Command::Plan(args) => plan_cmd::run(args),
         Command::Run(args) => run_cmd::run(args),

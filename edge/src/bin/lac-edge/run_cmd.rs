@@ -1,5 +1,6 @@
 //! `lac-edge run --config edge.toml`: loads the configuration, applies command-line
-//! overrides, sets up logging and the tokio runtime, and runs the edge until a signal.
+//! overrides, sets up the tokio runtime, and runs the edge until a signal (logging is set
+//! up in `main` for every command).
 
 use std::path::PathBuf;
 
@@ -14,7 +15,7 @@ pub struct RunArgs {
     /// Configuration file (TOML); see `deploy/edge.example.toml`.
     #[arg(long)]
     pub config: PathBuf,
-    /// Robot id (replaces `edge.robot_id`).
+    /// Robot id (replaces `robot_id`).
     #[arg(long)]
     pub robot_id: Option<String>,
     /// Zenoh endpoint to connect to, e.g. `tcp/10.0.0.2:7447` (repeatable; replaces
@@ -44,13 +45,12 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         listen: args.listen,
         snapshot: args.snapshot,
         http: args.http,
-    });
+    })?;
     config.validate().with_context(|| format!("config {}", args.config.display()))?;
     if args.check {
         print!("{}", toml::to_string(&config).context("cannot print the configuration")?);
         return Ok(());
     }
-    init_logging();
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .thread_name("lac-edge-io")
@@ -58,14 +58,4 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         .build()
         .context("cannot start the tokio runtime")?;
     runtime.block_on(shell::run(config))
-}
-
-fn init_logging() {
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,zenoh=warn"));
-    tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .init();
 }

@@ -1,21 +1,24 @@
-//! The `lac-edge run` configuration file: the edge core's `[edge]` section plus the
-//! zenoh session, wire limits, segmenter backend, goal, snapshot, publishing and local
-//! HTTP endpoint settings. Unknown keys anywhere are rejected, naming the key.
+//! The `lac-edge run` configuration file: the top-level `key_prefix` and `robot_id`, the
+//! edge core's `[edge]` section, and the zenoh session, wire limits, segmenter, goal,
+//! snapshot, publishing and HTTP tables. Unknown keys are rejected, renamed ones by name.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow, bail};
 use lac_edge::core::EdgeConfig;
-use lac_shared::{Goal, KeySpace, Limits, RobotId, ZenohSettings};
-use serde::{Deserialize, Serialize};
-
 use lac_edge::perceive::onnx::GroundedConfig;
 use lac_edge::perceive::text_signs::SignReaderConfig;
+use lac_shared::{Goal, KeySpace, Limits, Renamed, RobotId, ZenohSettings};
+use serde::{Deserialize, Serialize};
 
+pub use super::config_sections::{GoalConfig, HttpConfig, PublishConfig, SnapshotConfig};
 use super::segmenter::{KNOWN_SEGMENTERS, is_known};
 
 /// Largest configuration file read.
 const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// Keys whose old spelling is rejected with a message naming the new one.
+pub const RENAMED: &[Renamed] = &[Renamed { old: "edge.robot_id", new: "robot_id" }];
 
 /// Everything `lac-edge run` reads from its TOML file. Every key is optional.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -23,6 +26,8 @@ const MAX_CONFIG_BYTES: u64 = 1 << 20;
 pub struct RunConfig {
     /// First chunk(s) of every key expression (`lac` -> `lac/robot/{id}/rgbd`).
     pub key_prefix: String,
+    /// Robot id, used in every key and checked against each frame's header.
+    pub robot_id: String,
     /// Perception backend(s) by name: `label-image`, `onnx-grounded`, `text-signs`, or
     /// several joined by `+` (e.g. `onnx-grounded+text-signs`).
     pub segmenter: String,
@@ -32,7 +37,8 @@ pub struct RunConfig {
     pub text_signs: SignReaderConfig,
     /// A goal to drive to from the start; `lac/robot/{id}/goal` replaces it.
     pub goal: Option<GoalConfig>,
-    /// The deterministic core: robot id, map, planner, controller, keyframes, cloud loss.
+    /// The deterministic core: map, planner, controller, keyframes, cloud loss (its robot
+    /// id is the top-level `robot_id`, see [`RunConfig::core_config`]).
     pub edge: EdgeConfig,
     pub zenoh: ZenohSettings,
     /// Size limits applied to every decoded payload.
@@ -44,109 +50,20 @@ pub struct RunConfig {
 
 impl Default for RunConfig {
     fn default() -> Self {
+        let edge = EdgeConfig::default();
         Self {
             key_prefix: lac_shared::keys::DEFAULT_PREFIX.to_string(),
+            robot_id: edge.robot_id.clone(),
             segmenter: "label-image".to_string(),
             onnx_grounded: GroundedConfig::default(),
             text_signs: SignReaderConfig::default(),
             goal: None,
-            edge: EdgeConfig::default(),
+            edge,
             zenoh: ZenohSettings::default(),
             limits: Limits::default(),
             snapshot: SnapshotConfig::default(),
             publish: PublishConfig::default(),
             http: HttpConfig::default(),
-        }
-    }
-}
-
-/// A goal in world coordinates: `goal = { x = 4.0, y = 1.5 }` (optional `yaw`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GoalConfig {
-    pub x: f64,
-    pub y: f64,
-    #[serde(default)]
-    pub yaw: Option<f64>,
-}
-
-impl From<GoalConfig> for Goal {
-    fn from(g: GoalConfig) -> Self {
-        Goal { x: g.x, y: g.y, yaw: g.yaw }
-    }
-}
-
-/// Periodic crash-safe snapshots of the map's memory.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SnapshotConfig {
-    /// Snapshot file; none disables snapshots.
-    pub path: Option<PathBuf>,
-    /// Seconds between snapshots (wall clock); a final one is written at shutdown.
-    pub interval_s: f64,
-    /// Restore the map from `path` at start when the file exists.
-    pub restore: bool,
-}
-
-impl Default for SnapshotConfig {
-    fn default() -> Self {
-        Self { path: None, interval_s: 30.0, restore: true }
-    }
-}
-
-/// How often the slow outputs go out (wall clock).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PublishConfig {
-    /// Seconds between `status` and `hazards` messages.
-    pub status_interval_s: f64,
-    /// Seconds between one-line summaries in the log (0 disables them).
-    pub summary_interval_s: f64,
-}
-
-impl Default for PublishConfig {
-    fn default() -> Self {
-        Self { status_interval_s: 0.5, summary_interval_s: 10.0 }
-    }
-}
-
-/// The local HTTP endpoint (`/healthz`, `/status`, `/hazards`, `/metrics`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct HttpConfig {
-    /// Serve the endpoint. Off by default, so several edges on one host do not clash
-    /// on the port; `--http LISTEN` (or `LAC_EDGE_HTTP`) turns it on.
-    pub enabled: bool,
-    /// Socket address to listen on, e.g. `127.0.0.1:9090` (loopback) or `0.0.0.0:9090`.
-    pub listen: String,
-    /// `/healthz` answers 503 once the core loop has not ticked for this long (s).
-    pub unhealthy_after_s: f64,
-}
-
-impl Default for HttpConfig {
-    fn default() -> Self {
-        Self { enabled: false, listen: "127.0.0.1:9090".into(), unhealthy_after_s: 30.0 }
-    }
-}
-
-impl HttpConfig {
-    /// The listen address, parsed.
-    pub fn listen_addr(&self) -> anyhow::Result<std::net::SocketAddr> {
-        self.listen.parse().map_err(|e| {
-            anyhow!(
-                "`http.listen`: {:?} is not a socket address like 127.0.0.1:9090 ({e})",
-                self.listen
-            )
-        })
-    }
-
-    /// Applies `--http`: `off` disables the endpoint, anything else enables it there.
-    fn apply(&mut self, value: &str) {
-        if value.eq_ignore_ascii_case("off") {
-            self.enabled = false;
-        } else {
-            self.enabled = true;
-            self.listen = value.to_string();
         }
     }
 }
@@ -176,17 +93,17 @@ impl RunConfig {
         Self::parse(&text).with_context(|| format!("config {}", path.display()))
     }
 
-    /// Parses TOML text (not validated).
+    /// Parses TOML text (not validated); an old key spelling is an error naming the new.
     pub fn parse(text: &str) -> anyhow::Result<Self> {
         let table: toml::Table = toml::from_str(text).map_err(|e| anyhow!("{e}"))?;
-        check_limits_keys(&table)?;
+        lac_shared::check_renamed(&table, RENAMED)?;
         RunConfig::deserialize(toml::Value::Table(table)).map_err(|e| anyhow!("{e}"))
     }
 
-    /// Applies command-line overrides.
-    pub fn apply(&mut self, overrides: Overrides) {
+    /// Applies command-line overrides; a bad `--http` address is an error.
+    pub fn apply(&mut self, overrides: Overrides) -> anyhow::Result<()> {
         if let Some(id) = overrides.robot_id {
-            self.edge.robot_id = id;
+            self.robot_id = id;
         }
         if !overrides.connect.is_empty() {
             self.zenoh.connect = overrides.connect;
@@ -198,15 +115,21 @@ impl RunConfig {
             self.snapshot.path = Some(path);
         }
         if let Some(http) = overrides.http {
-            self.http.apply(&http);
+            self.http.apply(&http)?;
         }
+        Ok(())
+    }
+
+    /// The core's configuration, with the file's top-level `robot_id`.
+    pub fn core_config(&self) -> EdgeConfig {
+        EdgeConfig { robot_id: self.robot_id.clone(), ..self.edge.clone() }
     }
 
     /// Checks every value; the error names the key.
     pub fn validate(&self) -> anyhow::Result<()> {
-        KeySpace::new(self.key_prefix.clone()).map_err(|e| anyhow!("`key_prefix`: {e}"))?;
-        RobotId::new(self.edge.robot_id.clone()).map_err(|e| anyhow!("`edge.robot_id`: {e}"))?;
-        self.edge.validate()?;
+        self.keys()?;
+        self.robot_id()?;
+        self.core_config().validate()?;
         self.zenoh.validate().map_err(|e| anyhow!("`zenoh`: {e}"))?;
         if !is_known(&self.segmenter) {
             bail!(
@@ -230,9 +153,6 @@ impl RunConfig {
         if self.snapshot.path.as_ref().is_some_and(|p| p.as_os_str().is_empty()) {
             bail!("`snapshot.path` is empty");
         }
-        if self.http.enabled {
-            self.http.listen_addr()?;
-        }
         positive("http.unhealthy_after_s", self.http.unhealthy_after_s)?;
         Ok(())
     }
@@ -242,23 +162,8 @@ impl RunConfig {
     }
 
     pub fn robot_id(&self) -> anyhow::Result<RobotId> {
-        RobotId::new(self.edge.robot_id.clone()).map_err(|e| anyhow!("`edge.robot_id`: {e}"))
+        RobotId::new(self.robot_id.clone()).map_err(|e| anyhow!("`robot_id`: {e}"))
     }
-}
-
-/// `Limits` ignores unknown keys on its own; a misspelt limit must not pass silently.
-fn check_limits_keys(table: &toml::Table) -> anyhow::Result<()> {
-    let Some(limits) = table.get("limits") else { return Ok(()) };
-    let toml::Value::Table(limits) = limits else {
-        bail!("`limits` must be a table");
-    };
-    let known = toml::Value::try_from(Limits::default()).map_err(|e| anyhow!("{e}"))?;
-    let toml::Value::Table(known) = known else { bail!("limits do not serialise as a table") };
-    if let Some(key) = limits.keys().find(|k| !known.contains_key(k.as_str())) {
-        let names: Vec<&str> = known.keys().map(String::as_str).collect();
-        bail!("unknown field `{key}` in `limits`, expected one of {}", names.join(", "));
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -271,7 +176,8 @@ mod tests {
         let config = RunConfig::parse("").unwrap();
         assert_eq!(config, RunConfig::default());
         config.validate().unwrap();
-        assert_eq!(config.edge.robot_id, "go1");
+        assert_eq!(config.robot_id, "go1");
+        assert_eq!(config.core_config().robot_id, "go1");
         assert!(!config.zenoh.multicast_scouting);
     }
 
@@ -281,9 +187,8 @@ mod tests {
             r#"
             key_prefix = "site1/lac"
             segmenter = "label-image"
-            goal = { x = 4.0, y = -1.5 }
-            [edge]
             robot_id = "go2"
+            goal = { x = 4.0, y = -1.5 }
             [edge.cloud]
             query_timeout_s = 2.5
             [edge.map]
@@ -303,7 +208,7 @@ mod tests {
         config.validate().unwrap();
         assert_eq!(config.key_prefix, "site1/lac");
         assert_eq!(config.goal, Some(GoalConfig { x: 4.0, y: -1.5, yaw: None }));
-        assert_eq!(config.edge.robot_id, "go2");
+        assert_eq!(config.core_config().robot_id, "go2");
         assert_eq!(config.edge.cloud.query_timeout_s, 2.5);
         assert_eq!(config.edge.cloud.stale_after_s, 20.0);
         assert_eq!(config.edge.map.resolution, 0.1);
@@ -328,10 +233,41 @@ mod tests {
             ("[publish]\nstatus_hz = 2", "status_hz"),
             ("[http]\nport = 9090", "port"),
             ("goal = { x = 1.0, y = 2.0, z = 0.0 }", "z"),
+            (
+                "[edge.map.gaussian.sigma]\nmethod = \"fixed\"\nsigmas_m = [1, 2, 3]\nsigma = 1",
+                "sigma",
+            ),
+            (
+                "[edge.map.hazard.forgetting]\npolicy = \"after-misses\"\nframes = 3\nframe = 1",
+                "frame",
+            ),
+            ("[edge.keyframe]\nmin_interval = 1", "min_interval"),
+            ("[onnx_grounded]\nbox_thresh = 0.3", "box_thresh"),
+            ("[text_signs]\nanxeity = 3", "anxeity"),
         ] {
             let err = format!("{:#}", RunConfig::parse(text).unwrap_err());
             assert!(err.contains(&format!("`{key}`")), "{text:?}: {err}");
         }
+    }
+
+    #[test]
+    fn renamed_keys_name_the_new_spelling() {
+        let err = format!("{:#}", RunConfig::parse("[edge]\nrobot_id = \"go2\"\n").unwrap_err());
+        assert!(err.contains("`edge.robot_id` was renamed to `robot_id`"), "{err}");
+        // The core's id is not a key of `[edge]` under any spelling.
+        let printed = toml::to_string(&RunConfig::default()).unwrap();
+        let reparsed: toml::Table = printed.parse().unwrap();
+        assert_eq!(reparsed["robot_id"].as_str(), Some("go1"));
+        assert!(!reparsed["edge"].as_table().unwrap().contains_key("robot_id"));
+        assert_eq!(RunConfig::parse(&printed).unwrap(), RunConfig::default());
+    }
+
+    #[test]
+    fn a_bad_http_override_is_named() {
+        let mut config = RunConfig::default();
+        let err = config.apply(Overrides { http: Some("localhost".into()), ..Default::default() });
+        assert!(format!("{:#}", err.unwrap_err()).contains("--http"));
+        assert!(!config.http.enabled);
     }
 
     #[test]
@@ -343,32 +279,37 @@ mod tests {
         assert!(bad("segmenter = \"sam\"").contains("unknown backend \"sam\""));
         assert!(bad("segmenter = \"sam\"").contains("label-image"));
         assert!(bad("key_prefix = \"a//b\"").contains("key_prefix"));
-        assert!(bad("[edge]\nrobot_id = \"a/b\"").contains("robot_id"));
+        assert!(bad("robot_id = \"a/b\"").contains("robot_id"));
         assert!(bad("[edge.cloud]\nquery_timeout_s = 0").contains("query_timeout_s"));
         assert!(bad("[zenoh]\nconnect = [\"localhost\"]").contains("zenoh"));
         assert!(bad("[snapshot]\ninterval_s = -1").contains("snapshot.interval_s"));
         assert!(bad("[publish]\nstatus_interval_s = 0").contains("status_interval_s"));
         assert!(bad("goal = { x = nan, y = 0 }").contains("goal"));
-        assert!(bad("[http]\nenabled = true\nlisten = \"localhost\"").contains("http.listen"));
+        let unparsable = |text: &str| format!("{:#}", RunConfig::parse(text).unwrap_err());
+        assert!(
+            unparsable("[http]\nenabled = true\nlisten = \"localhost\"").contains("http.listen")
+        );
         assert!(bad("[http]\nunhealthy_after_s = 0").contains("http.unhealthy_after_s"));
     }
 
     #[test]
     fn overrides_replace_the_file() {
         let mut config = RunConfig::parse("[zenoh]\nconnect = [\"tcp/10.0.0.1:7447\"]").unwrap();
-        config.apply(Overrides {
-            robot_id: Some("r7".into()),
-            connect: vec!["tcp/127.0.0.1:9".into()],
-            listen: vec![],
-            snapshot: Some("m.snap".into()),
-            http: Some("127.0.0.1:9191".into()),
-        });
-        assert_eq!(config.edge.robot_id, "r7");
+        config
+            .apply(Overrides {
+                robot_id: Some("r7".into()),
+                connect: vec!["tcp/127.0.0.1:9".into()],
+                listen: vec![],
+                snapshot: Some("m.snap".into()),
+                http: Some("127.0.0.1:9191".into()),
+            })
+            .unwrap();
+        assert_eq!(config.core_config().robot_id, "r7");
         assert_eq!(config.zenoh.connect, ["tcp/127.0.0.1:9"]);
         assert!(config.zenoh.listen.is_empty());
         assert_eq!(config.snapshot.path.as_deref(), Some(Path::new("m.snap")));
         assert!(config.http.enabled);
-        assert_eq!(config.http.listen_addr().unwrap(), "127.0.0.1:9191".parse().unwrap());
+        assert_eq!(config.http.listen, "127.0.0.1:9191".parse().unwrap());
         config.validate().unwrap();
     }
 
@@ -380,11 +321,11 @@ mod tests {
         .unwrap();
         config.validate().unwrap();
         assert!(config.http.enabled);
-        assert_eq!(config.http.listen, "0.0.0.0:9100");
+        assert_eq!(config.http.listen, "0.0.0.0:9100".parse().unwrap());
         assert_eq!(config.http.unhealthy_after_s, 2.5);
-        config.apply(Overrides { http: Some("off".into()), ..Default::default() });
+        config.apply(Overrides { http: Some("off".into()), ..Default::default() }).unwrap();
         assert!(!config.http.enabled);
-        assert_eq!(RunConfig::default().http.listen, "127.0.0.1:9090");
+        assert_eq!(RunConfig::default().http.listen, "127.0.0.1:9090".parse().unwrap());
         assert!(!RunConfig::default().http.enabled);
     }
 

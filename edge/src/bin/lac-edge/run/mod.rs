@@ -4,6 +4,7 @@
 
 pub mod cloud_query;
 pub mod config;
+mod config_sections;
 pub mod events;
 pub mod http;
 pub mod metrics;

@@ -13,6 +13,7 @@ use lac_edge::monotonic::MonotonicClock;
 use lac_edge::node::{
     EdgeNode, LatestSlot, NodeConfig, PayloadGate, Periods, RestoreOutcome, restore_stored,
 };
+use lac_shared::process::{ShutdownSignals, open_session};
 use tracing::{error, info, warn};
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::SampleKind;
@@ -36,7 +37,7 @@ fn zerr(what: &'static str) -> impl Fn(zenoh::Error) -> anyhow::Error {
 /// Builds the core on `clock`, restoring the map snapshot when configured and present.
 fn build_core(config: &RunConfig, clock: MonotonicClock) -> anyhow::Result<EdgeCore> {
     let segmenter = segmenter::build(&config.segmenter, &config.onnx_grounded, &config.text_signs)?;
-    let mut core = EdgeCore::with_clock(config.edge.clone(), segmenter, Arc::new(clock))?;
+    let mut core = EdgeCore::with_clock(config.core_config(), segmenter, Arc::new(clock))?;
     if let (Some(path), true) = (&config.snapshot.path, config.snapshot.restore) {
         restore_map(&mut core, path);
     }
@@ -72,13 +73,12 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
     let clock = MonotonicClock::new();
     let started = clock.now();
     // Watch the signals before anything slow, so an early SIGTERM is a clean stop too.
-    let mut signals = Signals::new()?;
+    let mut signals = ShutdownSignals::new().context("cannot watch SIGTERM and SIGINT")?;
     let keys = config.keys()?;
     let id = config.robot_id()?;
     let core = build_core(&config, clock)?;
 
-    let zenoh_config = config.zenoh.to_config().map_err(|e| anyhow!("`zenoh`: {e}"))?;
-    let session = zenoh::open(zenoh_config).await.map_err(zerr("cannot open the zenoh session"))?;
+    let session = open_session(&config.zenoh).await?;
 
     let publisher = |key: String, priority: Priority, express: bool| {
         let session = session.clone();
@@ -123,9 +123,8 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
     };
     let feed = StatusFeed::new();
     let http = if config.http.enabled {
-        let listen = config.http.listen_addr()?;
         let after = Duration::from_secs_f64(config.http.unhealthy_after_s);
-        Some(HttpServer::start(listen, feed.reader(), after).await?)
+        Some(HttpServer::start(config.http.listen, feed.reader(), after).await?)
     } else {
         None
     };
@@ -256,28 +255,4 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
     }
     info!("edge stopped");
     Ok(())
-}
-
-/// SIGTERM and SIGINT, registered at once.
-struct Signals {
-    terminate: tokio::signal::unix::Signal,
-    interrupt: tokio::signal::unix::Signal,
-}
-
-impl Signals {
-    fn new() -> anyhow::Result<Self> {
-        use tokio::signal::unix::{SignalKind, signal};
-        Ok(Self {
-            terminate: signal(SignalKind::terminate()).context("cannot watch SIGTERM")?,
-            interrupt: signal(SignalKind::interrupt()).context("cannot watch SIGINT")?,
-        })
-    }
-
-    /// The name of the next signal that arrives.
-    async fn next(&mut self) -> &'static str {
-        tokio::select! {
-            _ = self.terminate.recv() => "SIGTERM",
-            _ = self.interrupt.recv() => "SIGINT",
-        }
-    }
 }
