@@ -56,6 +56,7 @@ run_step "python environment ($LAC_VENV)" scripts/setup-python.sh
 source scripts/env.sh
 run_step "system packages" scripts/setup-system.sh
 run_step "cargo fmt --check" cargo fmt --all -- --check
+run_step "module import cycles" python3 scripts/module-cycles.py
 run_step "cargo clippy --all-targets -- -D warnings" \
   cargo clippy --workspace --all-targets --locked -- -D warnings
 run_step "cargo test" cargo_tests "$@"
