@@ -40,7 +40,7 @@ async fn cloud_reports_become_hazard_cost() {
     let mut hazards = collect(&session, k.hazards(&id)).await;
     let cloud = TestCloud::start(&session).await;
     let extra = "[edge.keyframe]\nmin_interval_s = 0.3";
-    let mut edge = EdgeProcess::start(dir.path(), "edge", &config_toml(port, "", extra), &[]);
+    let mut edge = start_edge(dir.path(), "edge", &config_toml(port, "", extra), &[]);
     wait_for_edge(&session, &mut edge).await;
 
     // Before any report the floor in front of the wall is free.
@@ -141,7 +141,7 @@ async fn the_map_survives_sigterm_and_restart() {
         snapshot.display().to_string()
     );
     let config = config_toml(port, "", &extra);
-    let mut edge = EdgeProcess::start(dir.path(), "first", &config, &[]);
+    let mut edge = start_edge(dir.path(), "first", &config, &[]);
     wait_for_edge(&session, &mut edge).await;
     send_frames(&session, 0..20, 100.0, Duration::from_millis(80)).await;
     tokio::time::sleep(Duration::from_millis(400)).await;
@@ -158,7 +158,7 @@ async fn the_map_survives_sigterm_and_restart() {
     cloud.stop().await;
 
     // Restarted without any cloud: the first cost map already has the hazard cost.
-    let mut edge = EdgeProcess::start(dir.path(), "second", &config, &[]);
+    let mut edge = start_edge(dir.path(), "second", &config, &[]);
     wait_for_edge(&session, &mut edge).await;
     send_frames(&session, 20..21, 100.0, Duration::from_millis(10)).await;
     let after = wait_for(&mut maps, Duration::from_secs(5), decode_costmap, |_| true)
@@ -174,7 +174,7 @@ async fn the_map_survives_sigterm_and_restart() {
     // The same frame on an empty snapshot path shows no hazard: the cost came from the file.
     let fresh = dir.path().join("fresh.snap");
     let args = ["--snapshot", fresh.to_str().unwrap()];
-    let mut edge = EdgeProcess::start(dir.path(), "third", &config, &args);
+    let mut edge = start_edge(dir.path(), "third", &config, &args);
     wait_for_edge(&session, &mut edge).await;
     send_frames(&session, 21..22, 100.0, Duration::from_millis(10)).await;
     let empty =

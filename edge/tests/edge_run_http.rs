@@ -5,50 +5,36 @@
 
 mod edge_run_support;
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use edge_run_support::*;
 use lac_shared::{ActiveHazards, EdgeStatus, Limits};
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use lac_tests::{HttpResponse, http_get, wait_until_async};
 
 fn stamp_of(seq: u64) -> f64 {
     100.0 + 0.1 * seq as f64
 }
 
-/// `GET path` on `127.0.0.1:port`: the status code and body, `None` if no answer.
-async fn get(port: u16, path: &str) -> Option<(u16, String)> {
-    let mut stream = tokio::net::TcpStream::connect(("127.0.0.1", port)).await.ok()?;
-    let request = format!("GET {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
-    stream.write_all(request.as_bytes()).await.ok()?;
-    let mut response = Vec::new();
-    tokio::time::timeout(Duration::from_secs(10), stream.read_to_end(&mut response))
-        .await
-        .ok()?
-        .ok()?;
-    let text = String::from_utf8(response).ok()?;
-    let (head, body) = text.split_once("\r\n\r\n")?;
-    let code = head.split_whitespace().nth(1)?.parse().ok()?;
-    Some((code, body.to_string()))
+/// `GET path` on `127.0.0.1:port` (the blocking client, off the runtime's workers).
+async fn get(port: u16, path: &'static str) -> std::io::Result<HttpResponse> {
+    tokio::task::spawn_blocking(move || http_get(port, path)).await.expect("the GET ran")
 }
 
 /// The first `/status` within `timeout` that decodes and satisfies `pred`.
 async fn poll_status(
     port: u16,
+    what: &str,
     timeout: Duration,
     pred: impl Fn(&EdgeStatus) -> bool,
-) -> Option<EdgeStatus> {
-    let deadline = Instant::now() + timeout;
-    while Instant::now() < deadline {
-        if let Some((200, body)) = get(port, "/status").await {
-            let status = EdgeStatus::from_json(body.as_bytes(), &Limits::default())
-                .unwrap_or_else(|e| panic!("/status does not decode: {e}\n{body}"));
-            if pred(&status) {
-                return Some(status);
-            }
-        }
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    }
-    None
+) -> EdgeStatus {
+    let pred = &pred;
+    wait_until_async(what, timeout, Duration::from_millis(100), move || async move {
+        let response = get(port, "/status").await.ok().filter(|r| r.code == 200)?;
+        let status = EdgeStatus::from_json(response.body.as_bytes(), &Limits::default())
+            .unwrap_or_else(|e| panic!("/status does not decode: {e}\n{}", response.body));
+        pred(&status).then_some(status)
+    })
+    .await
 }
 
 fn http_config(zenoh_port: u16, http_port: u16, extra: &str) -> String {
@@ -72,22 +58,21 @@ async fn status_over_http_and_the_hazard_memory_survives_a_restart() {
         snapshot.display().to_string()
     );
     let config = http_config(port, http_port, &extra);
-    let mut edge = EdgeProcess::start(dir.path(), "edge", &config, &[]);
+    let mut edge = start_edge(dir.path(), "edge", &config, &[]);
     wait_for_edge(&session, &mut edge).await;
 
-    let (code, body) = get(http_port, "/healthz").await.expect("no HTTP answer");
-    assert_eq!((code, body.as_str()), (200, "ok\n"), "{}", edge.log());
+    let healthz = get(http_port, "/healthz").await.expect("no HTTP answer");
+    assert_eq!((healthz.code, healthz.body.as_str()), (200, "ok\n"), "{}", edge.log());
 
     let n = 25u64;
     send_frames(&session, 0..n, 100.0, Duration::from_millis(80)).await;
     // Every frame accounted for, the report applied, the wall remembered as a hazard.
-    let before = poll_status(http_port, Duration::from_secs(20), |s| {
+    let before = poll_status(http_port, "hazard cells in /status", Duration::from_secs(20), |s| {
         counter(s, "frames_processed") + counter(s, "frames_dropped") == n
             && counter(s, "reports_applied") == 1
             && s.map.as_ref().is_some_and(|m| m.hazard_cells > 0)
     })
-    .await
-    .unwrap_or_else(|| panic!("no hazard cells in /status:\n{}", edge.log()));
+    .await;
     let map = before.map.clone().unwrap();
     assert_eq!(before.robot_id, ROBOT);
     assert_eq!((map.width, map.height, map.resolution), (400, 400, 0.05));
@@ -97,17 +82,19 @@ async fn status_over_http_and_the_hazard_memory_survives_a_restart() {
 
     // Nothing arrives any more: the summary stays put.
     tokio::time::sleep(Duration::from_millis(600)).await;
-    let settled =
-        poll_status(http_port, Duration::from_secs(5), |s| s.stamp > before.stamp).await.unwrap();
+    let settled = poll_status(http_port, "a later /status", Duration::from_secs(5), |s| {
+        s.stamp > before.stamp
+    })
+    .await;
     assert_eq!(settled.map, before.map);
 
-    let (code, body) = get(http_port, "/hazards").await.unwrap();
-    assert_eq!(code, 200);
-    let hazards = ActiveHazards::from_json(body.as_bytes(), &Limits::default()).unwrap();
+    let response = get(http_port, "/hazards").await.unwrap();
+    assert_eq!(response.code, 200);
+    let hazards = ActiveHazards::from_json(response.body.as_bytes(), &Limits::default()).unwrap();
     let report = hazards.report.expect("no report in /hazards");
     assert_eq!(report.labels(), vec![WALL_LABEL.to_string()]);
 
-    let (code, metrics) = get(http_port, "/metrics").await.unwrap();
+    let HttpResponse { code, body: metrics } = get(http_port, "/metrics").await.unwrap();
     assert_eq!(code, 200);
     let processed = counter(&settled, "frames_processed");
     for line in [
@@ -124,8 +111,7 @@ async fn status_over_http_and_the_hazard_memory_survives_a_restart() {
     for name in ["lac_edge_costmap_rate_hz ", "lac_edge_report_age_seconds "] {
         assert!(metrics.lines().any(|l| l.starts_with(name)), "no {name} in\n{metrics}");
     }
-    let (code, _) = get(http_port, "/no-such-page").await.unwrap();
-    assert_eq!(code, 404);
+    assert_eq!(get(http_port, "/no-such-page").await.unwrap().code, 404);
 
     cloud.stop().await;
     let exit = edge.signal_and_wait("TERM", Duration::from_secs(20));
@@ -137,11 +123,15 @@ async fn status_over_http_and_the_hazard_memory_survives_a_restart() {
 
     // Restart on the same snapshot; no frame is sent.
     let config = http_config(port, http_port, &extra);
-    let mut edge = EdgeProcess::start(dir.path(), "edge2", &config, &[]);
+    let mut edge = start_edge(dir.path(), "edge2", &config, &[]);
     wait_for_edge(&session, &mut edge).await;
-    let after = poll_status(http_port, Duration::from_secs(10), |s| s.map.is_some())
-        .await
-        .unwrap_or_else(|| panic!("no map in /status after the restart:\n{}", edge.log()));
+    let after = poll_status(
+        http_port,
+        "a map in /status after the restart",
+        Duration::from_secs(10),
+        |s| s.map.is_some(),
+    )
+    .await;
     assert_eq!(counter(&after, "frames_processed"), 0);
     let restored = after.map.unwrap();
     assert_eq!(restored.hazard_cells, map.hazard_cells);
@@ -150,8 +140,7 @@ async fn status_over_http_and_the_hazard_memory_survives_a_restart() {
     assert_eq!(restored.obstacle_cells, map.obstacle_cells);
     assert_eq!((restored.origin_x, restored.origin_y), (map.origin_x, map.origin_y));
     assert!(edge.log().contains("map restored"), "{}", edge.log());
-    let (code, _) = get(http_port, "/healthz").await.unwrap();
-    assert_eq!(code, 200);
+    assert_eq!(get(http_port, "/healthz").await.unwrap().code, 200);
     let exit = edge.signal_and_wait("TERM", Duration::from_secs(20));
     assert!(exit.is_some_and(|s| s.success()), "{}", edge.log());
 }
@@ -163,8 +152,7 @@ async fn corrupted_and_oversized_frames_are_counted_in_http_status() {
     let http_port = free_port();
     let session = test_session(port).await;
     let extra = "[edge.keyframe]\nmin_interval_s = 1000.0\n[limits]\nmax_payload_bytes = 100000";
-    let mut edge =
-        EdgeProcess::start(dir.path(), "edge", &http_config(port, http_port, extra), &[]);
+    let mut edge = start_edge(dir.path(), "edge", &http_config(port, http_port, extra), &[]);
     wait_for_edge(&session, &mut edge).await;
     let key = keys().rgbd(&robot());
 
@@ -192,21 +180,19 @@ async fn corrupted_and_oversized_frames_are_counted_in_http_status() {
     send_frames(&session, 4..6, 100.0, Duration::from_millis(150)).await;
 
     let rejected = (corrupted.len() + oversized.len()) as u64;
-    let status = poll_status(http_port, Duration::from_secs(20), |s| {
+    let status = poll_status(http_port, "rejections in /status", Duration::from_secs(20), |s| {
         counter(s, "frames_processed") == 4 && counter(s, "frames_rejected") >= rejected
     })
-    .await
-    .unwrap_or_else(|| panic!("rejections not in /status:\n{}", edge.log()));
+    .await;
     assert_eq!(counter(&status, "frames_rejected"), rejected, "{:?}", status.counters);
     assert_eq!(counter(&status, "payloads_oversized"), oversized.len() as u64);
     assert_eq!(counter(&status, "frames_dropped"), 0);
-    let (code, metrics) = get(http_port, "/metrics").await.unwrap();
+    let HttpResponse { code, body: metrics } = get(http_port, "/metrics").await.unwrap();
     assert_eq!(code, 200);
     let line =
         format!("lac_edge_events_total{{counter=\"payloads_oversized\"}} {}", oversized.len());
     assert!(metrics.lines().any(|l| l == line), "no {line:?} in\n{metrics}");
-    let (code, _) = get(http_port, "/healthz").await.unwrap();
-    assert_eq!(code, 200);
+    assert_eq!(get(http_port, "/healthz").await.unwrap().code, 200);
     assert!(edge.running(), "{}", edge.log());
     let log = edge.log();
     assert!(log.contains("larger than the payload limit"), "{log}");

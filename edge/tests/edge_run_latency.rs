@@ -27,9 +27,8 @@ async fn measure(width: u32, height: u32, samples: usize, frames: u64, with_clou
     let cloud = if with_cloud { Some(TestCloud::start(&session).await) } else { None };
     let listen = free_port();
     let config = format!(
-        r#"goal = {{ x = 1.5, y = 0.3 }}
-[edge]
-robot_id = "{ROBOT}"
+        r#"robot_id = "{ROBOT}"
+goal = {{ x = 1.5, y = 0.3 }}
 [edge.controller]
 samples = {samples}
 [edge.keyframe]
@@ -43,7 +42,7 @@ summary_interval_s = 0
 "#,
         interval = if with_cloud { 1.0 } else { 1000.0 }
     );
-    let mut edge = EdgeProcess::start(dir.path(), "edge", &config, &[]);
+    let mut edge = start_edge(dir.path(), "edge", &config, &[]);
     wait_for_edge(&session, &mut edge).await;
     let payloads: Vec<(f64, Vec<u8>)> = (0..frames)
         .map(|seq| {

@@ -24,7 +24,7 @@ async fn frames_in_costmap_cmd_and_status_out() {
     let mut maps = collect(&session, k.costmap(&id)).await;
     let mut statuses = collect(&session, k.status(&id)).await;
     let config = config_toml(port, "", "[edge.keyframe]\nmin_interval_s = 5.0");
-    let mut edge = EdgeProcess::start(dir.path(), "edge", &config, &[]);
+    let mut edge = start_edge(dir.path(), "edge", &config, &[]);
     wait_for_edge(&session, &mut edge).await;
 
     send_frames(&session, 0..12, 100.0, Duration::from_millis(80)).await;
@@ -98,7 +98,7 @@ async fn without_a_cloud_mapping_goes_on_and_failures_are_counted() {
     let mut maps = collect(&session, k.costmap(&id)).await;
     let mut statuses = collect(&session, k.status(&id)).await;
     let extra = "[edge.keyframe]\nmin_interval_s = 0.2\n[edge.cloud]\nquery_timeout_s = 0.4\nretry_after_s = 0.1";
-    let mut edge = EdgeProcess::start(dir.path(), "edge", &config_toml(port, "", extra), &[]);
+    let mut edge = start_edge(dir.path(), "edge", &config_toml(port, "", extra), &[]);
     wait_for_edge(&session, &mut edge).await;
 
     // Nobody serves the reason key: every query ends at once without a reply.
@@ -151,7 +151,7 @@ async fn bad_payloads_are_counted_and_the_process_keeps_running() {
     let mut maps = collect(&session, k.costmap(&id)).await;
     let mut statuses = collect(&session, k.status(&id)).await;
     let extra = "[edge.keyframe]\nmin_interval_s = 5.0\n[limits]\nmax_payload_bytes = 100000\nmax_image_side = 128";
-    let mut edge = EdgeProcess::start(dir.path(), "edge", &config_toml(port, "", extra), &[]);
+    let mut edge = start_edge(dir.path(), "edge", &config_toml(port, "", extra), &[]);
     wait_for_edge(&session, &mut edge).await;
     let key = k.rgbd(&id);
 
@@ -217,6 +217,8 @@ fn bad_config_is_refused_with_the_key_named() {
         ("segmenter = \"no-such-backend\"\n", "no-such-backend"),
         ("[limits]\nmax_payload = 5\n", "max_payload"),
         ("[edge.cloud]\nquery_timeout_s = -1\n", "query_timeout_s"),
+        ("[edge]\nrobot_id = \"go1\"\n", "`edge.robot_id` was renamed to `robot_id`"),
+        ("[http]\nlisten = \"localhost\"\n", "http.listen"),
     ] {
         let path = dir.path().join("bad.toml");
         std::fs::write(&path, text).unwrap();
@@ -231,6 +233,34 @@ fn bad_config_is_refused_with_the_key_named() {
     }
 }
 
+#[test]
+fn check_prints_the_layout_with_top_level_robot_id() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("edge.toml");
+    std::fs::write(&path, "robot_id = \"r2\"\n[http]\nlisten = \"127.0.0.1:9191\"\n").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lac-edge"))
+        .args(["run", "--check", "--config"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let printed: toml::Table = stdout.parse().unwrap();
+    assert_eq!(printed["robot_id"].as_str(), Some("r2"), "{stdout}");
+    assert_eq!(printed["key_prefix"].as_str(), Some("lac"), "{stdout}");
+    assert!(!printed["edge"].as_table().unwrap().contains_key("robot_id"), "{stdout}");
+    assert_eq!(printed["http"]["listen"].as_str(), Some("127.0.0.1:9191"), "{stdout}");
+    // What it prints is itself a valid configuration.
+    std::fs::write(&path, stdout.as_bytes()).unwrap();
+    let again = std::process::Command::new(env!("CARGO_BIN_EXE_lac-edge"))
+        .args(["run", "--check", "--config"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert_eq!(String::from_utf8_lossy(&again.stdout), stdout);
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_burst_is_processed_newest_first_and_every_frame_is_accounted_for() {
     let dir = tempfile::tempdir().unwrap();
@@ -242,7 +272,7 @@ async fn a_burst_is_processed_newest_first_and_every_frame_is_accounted_for() {
     let mut statuses = collect(&session, k.status(&id)).await;
     let extra = "[edge.keyframe]\nmin_interval_s = 100.0";
     let top = "goal = { x = 1.5, y = 0.0 }";
-    let mut edge = EdgeProcess::start(dir.path(), "edge", &config_toml(port, top, extra), &[]);
+    let mut edge = start_edge(dir.path(), "edge", &config_toml(port, top, extra), &[]);
     wait_for_edge(&session, &mut edge).await;
 
     // 640x480 frames back to back, faster than the edge processes them.
@@ -290,7 +320,7 @@ async fn a_corrupt_snapshot_is_set_aside_and_the_edge_starts_empty() {
     let mut maps = collect(&session, k.costmap(&id)).await;
     let mut statuses = collect(&session, k.status(&id)).await;
     let extra = format!("[snapshot]\npath = {:?}", snapshot.display().to_string());
-    let mut edge = EdgeProcess::start(dir.path(), "edge", &config_toml(port, "", &extra), &[]);
+    let mut edge = start_edge(dir.path(), "edge", &config_toml(port, "", &extra), &[]);
     wait_for_edge(&session, &mut edge).await;
     send_frames(&session, 0..3, 100.0, Duration::from_millis(80)).await;
     let map = wait_for(&mut maps, Duration::from_secs(3), decode_costmap, |_| true).await.unwrap();

@@ -1,20 +1,22 @@
 //! Test support for `lac-edge run`: a synthetic RGB-D scene (a floor and a wall 2 m
-//! ahead, with a label image), the real binary started on a temporary config, a zenoh
-//! peer on loopback that plays driver, dashboard and cloud, and cost-map geometry helpers.
+//! ahead, with a label image), the real binary started on a temporary config (a
+//! `lac_tests::Spawned`), a zenoh peer on loopback that plays driver, dashboard and
+//! cloud, and cost-map geometry helpers. Ports and waiting come from `lac-tests`.
 
 #![allow(dead_code)]
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::path::Path;
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use lac_shared::{
     Annotation, CameraIntrinsics, ColorImage, CostMapMsg, DepthImage, EdgeStatus, FrameHeader,
     Hazard, HazardReport, InstanceLabel, KeySpace, KeyframeRequest, LabelImage, Limits, Pose3,
-    RgbdFrame, RobotId, VelocityCommand, ZenohSettings,
+    RgbdFrame, RobotId, VelocityCommand,
 };
+pub use lac_tests::{Spawned, free_port};
+use lac_tests::{loopback_peer, tcp_endpoint, wait_until_async};
 use tokio::sync::mpsc::{UnboundedReceiver, unbounded_channel};
 
 pub const ROBOT: &str = "go1";
@@ -25,11 +27,6 @@ pub const WALL_TOP: f64 = 1.2;
 pub const CAMERA_HEIGHT: f64 = 0.5;
 /// Instance label of the wall in the label image.
 pub const WALL_LABEL: &str = "closed door";
-
-/// A TCP port that was free a moment ago on 127.0.0.1.
-pub fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
 
 pub fn keys() -> KeySpace {
     KeySpace::default()
@@ -147,8 +144,7 @@ pub fn wall_cell(map: &CostMapMsg) -> (usize, usize) {
 
 /// A zenoh peer listening on `127.0.0.1:port`, multicast off.
 pub async fn test_session(port: u16) -> zenoh::Session {
-    let settings = ZenohSettings::peer(&[&format!("tcp/127.0.0.1:{port}")], &[]);
-    zenoh::open(settings.to_config().unwrap()).await.unwrap()
+    zenoh::open(loopback_peer(Some(port), &[]).to_config().unwrap()).await.unwrap()
 }
 
 /// Raw payloads received on `key`.
@@ -228,19 +224,20 @@ pub fn wall_report(keyframe: &KeyframeRequest) -> HazardReport {
 }
 
 /// The TOML of a test config: connects to the test peer at `test_port`, listens on a
-/// free loopback port, status every 0.2 s; `extra` is appended (sections of its own).
+/// free loopback port, status every 0.2 s; `top` goes before every table, `extra` is
+/// appended (sections of its own).
 pub fn config_toml(test_port: u16, top: &str, extra: &str) -> String {
-    let listen = free_port();
+    let listen = tcp_endpoint(free_port());
+    let connect = tcp_endpoint(test_port);
     format!(
-        r#"{top}
-[edge]
-robot_id = "{ROBOT}"
+        r#"robot_id = "{ROBOT}"
+{top}
 [edge.controller]
 samples = 400
 threads = 1
 [zenoh]
-listen = ["tcp/127.0.0.1:{listen}"]
-connect = ["tcp/127.0.0.1:{test_port}"]
+listen = ["{listen}"]
+connect = ["{connect}"]
 [publish]
 status_interval_s = 0.2
 summary_interval_s = 1.0
@@ -249,95 +246,37 @@ summary_interval_s = 1.0
     )
 }
 
-/// A running `lac-edge run` process; killed when dropped.
-pub struct EdgeProcess {
-    child: Option<Child>,
-    log: PathBuf,
+/// Writes `config` into `dir` and starts `lac-edge run --config` on it, with `args`;
+/// its stderr goes to `{name}.log` in `dir`.
+pub fn start_edge(dir: &Path, name: &str, config: &str, args: &[&str]) -> Spawned {
+    let config_path = dir.join(format!("{name}.toml"));
+    std::fs::write(&config_path, config).unwrap();
+    Spawned::builder(env!("CARGO_BIN_EXE_lac-edge"), dir.join(format!("{name}.log")))
+        .arg("run")
+        .arg("--config")
+        .arg(&config_path)
+        .args(args)
+        .spawn()
 }
 
-impl EdgeProcess {
-    /// Writes `config` into `dir` and starts `lac-edge run --config` on it, with `args`.
-    pub fn start(dir: &Path, name: &str, config: &str, args: &[&str]) -> Self {
-        let config_path = dir.join(format!("{name}.toml"));
-        std::fs::write(&config_path, config).unwrap();
-        let log = dir.join(format!("{name}.log"));
-        let stderr = std::fs::File::create(&log).unwrap();
-        let child = Command::new(env!("CARGO_BIN_EXE_lac-edge"))
-            .arg("run")
-            .arg("--config")
-            .arg(&config_path)
-            .args(args)
-            .env("RUST_LOG", "info,zenoh=warn")
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(stderr)
-            .spawn()
-            .unwrap();
-        Self { child: Some(child), log }
-    }
-
-    pub fn log(&self) -> String {
-        std::fs::read_to_string(&self.log).unwrap_or_default()
-    }
-
-    /// Whether the process is still running.
-    pub fn running(&mut self) -> bool {
-        self.child.as_mut().is_some_and(|c| c.try_wait().unwrap().is_none())
-    }
-
-    pub fn pid(&self) -> u32 {
-        self.child.as_ref().unwrap().id()
-    }
-
-    /// Sends `signal` (e.g. `TERM`) and waits up to `timeout` for the exit.
-    pub fn signal_and_wait(&mut self, signal: &str, timeout: Duration) -> Option<ExitStatus> {
-        let status = Command::new("kill")
-            .arg(format!("-{signal}"))
-            .arg(self.pid().to_string())
-            .status()
-            .unwrap();
-        assert!(status.success(), "kill -{signal} failed");
-        self.wait(timeout)
-    }
-
-    pub fn wait(&mut self, timeout: Duration) -> Option<ExitStatus> {
-        let deadline = Instant::now() + timeout;
-        let child = self.child.as_mut()?;
-        loop {
-            if let Some(status) = child.try_wait().unwrap() {
-                self.child = None;
-                return Some(status);
-            }
-            if Instant::now() > deadline {
-                return None;
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-}
-
-impl Drop for EdgeProcess {
-    fn drop(&mut self) {
-        if let Some(mut child) = self.child.take() {
-            let _ = child.kill();
-            let _ = child.wait();
-        }
-    }
-}
-
-/// Waits until the edge's liveliness token is visible from `session`.
-pub async fn wait_for_edge(session: &zenoh::Session, edge: &mut EdgeProcess) {
+/// Waits until the edge's liveliness token is visible from `session`; fails at once if
+/// the edge exits.
+pub async fn wait_for_edge(session: &zenoh::Session, edge: &mut Spawned) {
     let key = keys().health_edge(&robot());
-    let deadline = Instant::now() + Duration::from_secs(15);
-    while Instant::now() < deadline {
-        assert!(edge.running(), "lac-edge exited early:\n{}", edge.log());
-        let replies = session.liveliness().get(&key).await.unwrap();
-        if replies.recv_async().await.is_ok() {
-            return;
-        }
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    panic!("the edge's liveliness token never appeared:\n{}", edge.log());
+    wait_until_async(
+        "the edge's liveliness token",
+        Duration::from_secs(15),
+        Duration::from_millis(50),
+        || {
+            assert!(edge.running(), "lac-edge exited early:\n{}", edge.log());
+            let key = key.clone();
+            async move {
+                let replies = session.liveliness().get(&key).await.ok()?;
+                replies.recv_async().await.ok().map(|_| ())
+            }
+        },
+    )
+    .await;
 }
 
 /// Publishes the 64x48 scene frames `seqs` at `period`, stamps `base + 0.1 * seq`.
