@@ -78,7 +78,7 @@
 //! - `zenoh`: `ZenohSettings::to_config` builds a `zenoh::Config` (zenoh 1.x, tcp
 //!   transport only).
 //! - `zenoh-tls`: adds zenoh's TLS transport.
-//! - `process`: [`process`], what every binary shares around its work (logging set-up,
+//! - `process`: the I/O half of [`process`], what every binary shares around its work (logging set-up,
 //!   shutdown signals, warning throttling, opening the zenoh session); the one module
 //!   here that touches the process and the network.
 //!
@@ -106,7 +106,6 @@ pub mod keyframe;
 pub mod keys;
 pub mod label;
 pub mod limits;
-#[cfg(feature = "process")]
 pub mod process;
 pub mod report;
 pub mod status;

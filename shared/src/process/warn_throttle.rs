@@ -1,15 +1,16 @@
 //! Throttling of repeated warnings, so a stream of bad input cannot flood the log: per
 //! kind at most one line per interval, each line carrying how many were left out.
-//! Time is passed in, so the policy is deterministic under test.
+//! Time is passed in (a monotonic reading as a `Duration` since any fixed origin), so
+//! the policy is deterministic under test and works on a robot's or a virtual clock.
 
 use std::collections::HashMap;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// One line per kind per interval; counts what it held back.
 #[derive(Debug)]
 pub struct WarnThrottle {
     interval: Duration,
-    kinds: HashMap<String, (Instant, u64)>,
+    kinds: HashMap<String, (Duration, u64)>,
     max_kinds: usize,
 }
 
@@ -23,9 +24,9 @@ impl WarnThrottle {
     }
 
     /// `Some(suppressed since the last line)` when a line of `kind` may be logged at `now`.
-    pub fn allow(&mut self, kind: &str, now: Instant) -> Option<u64> {
+    pub fn allow(&mut self, kind: &str, now: Duration) -> Option<u64> {
         if let Some((last, suppressed)) = self.kinds.get_mut(kind) {
-            if now.saturating_duration_since(*last) >= self.interval {
+            if now.saturating_sub(*last) >= self.interval {
                 *last = now;
                 return Some(std::mem::take(suppressed));
             }
@@ -49,7 +50,7 @@ mod tests {
 
     #[test]
     fn one_line_per_interval_with_the_count_left_out() {
-        let t0 = Instant::now();
+        let t0 = Duration::from_secs(100);
         let mut throttle = WarnThrottle::new(Duration::from_secs(1));
         assert_eq!(throttle.allow("a", t0), Some(0));
         assert_eq!(throttle.allow("a", t0 + Duration::from_millis(10)), None);
@@ -61,7 +62,7 @@ mod tests {
 
     #[test]
     fn invented_kinds_stay_bounded() {
-        let t0 = Instant::now();
+        let t0 = Duration::ZERO;
         let mut throttle = WarnThrottle::new(Duration::from_secs(1));
         for i in 0..10_000u64 {
             assert_eq!(
