@@ -3,18 +3,17 @@
 //! token, cost maps, status) and reads the HTTP state. Waits are generous; no assertion
 //! depends on how fast the machine is.
 
-use std::io::{Read, Write};
-use std::net::TcpStream;
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use lac_shared::{EdgeStatus, Goal, Limits, RgbdFrame, VelocityCommand, ZenohSettings};
+use lac_shared::{EdgeStatus, Goal, Limits, RgbdFrame, VelocityCommand};
+use lac_tests::{HttpResponse, Spawned, free_port, http_request, loopback_peer, wait_until};
 use serde_json::Value;
 use zenoh::Wait;
 
 const WAIT: Duration = Duration::from_secs(60);
+const POLL: Duration = Duration::from_millis(50);
 const FACTOR: f64 = 4.0;
 
 /// An open 30 m x 4 m room; the robot starts at (2, 2) facing +x.
@@ -51,30 +50,19 @@ camera_rate_hz = 10.0
 cmd_timeout_s = 2.0
 "#;
 
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-
-/// The serve process, killed if the test ends early.
+/// The serve process (killed if the test ends early) and its ports.
 struct Served {
-    child: Child,
+    process: Spawned,
     http: u16,
     zenoh: u16,
-}
-
-impl Drop for Served {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
 }
 
 fn start(dir: &Path, route: &str, extra: &[&str]) -> Served {
     std::fs::write(dir.join("room.toml"), ROOM).unwrap();
     std::fs::write(dir.join("serve.toml"), CONFIG).unwrap();
     let (http, zenoh) = (free_port(), free_port());
-    let log = std::fs::File::create(dir.join(format!("serve-{route}.log"))).unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_lac-sim"))
+    let log = dir.join(format!("serve-{route}.log"));
+    let process = Spawned::builder(env!("CARGO_BIN_EXE_lac-sim"), log)
         .arg("serve")
         .arg("--scenario")
         .arg(dir.join("room.toml"))
@@ -84,45 +72,30 @@ fn start(dir: &Path, route: &str, extra: &[&str]) -> Served {
         .args(["--http", &format!("127.0.0.1:{http}")])
         .args(["--zenoh-listen", &format!("tcp/127.0.0.1:{zenoh}")])
         .args(extra)
-        .env("RUST_LOG", "info")
-        .env("NO_COLOR", "1")
-        .stdout(Stdio::null())
-        .stderr(log)
-        .spawn()
-        .unwrap();
-    Served { child, http, zenoh }
+        .spawn();
+    Served { process, http, zenoh }
 }
 
 fn wait_ready(served: &Served) {
     let http = served.http;
     wait_for("the HTTP server", || {
-        http_request(http, "GET", "/healthz").ok().filter(|r| r.0 == 200)
+        http_request(http, "GET", "/healthz").ok().filter(|r| r.code == 200)
     });
 }
 
 fn peer(zenoh_port: u16) -> zenoh::Session {
-    let endpoint = format!("tcp/127.0.0.1:{zenoh_port}");
-    let config = ZenohSettings::peer(&[], &[&endpoint]).to_config().unwrap();
+    let config = loopback_peer(None, &[zenoh_port]).to_config().unwrap();
     zenoh::open(config).wait().unwrap()
 }
 
-/// (status code, body) of one HTTP/1.1 request.
-fn http_request(port: u16, method: &str, path: &str) -> std::io::Result<(u16, String)> {
-    let mut stream = TcpStream::connect(("127.0.0.1", port))?;
-    stream.set_read_timeout(Some(Duration::from_secs(10)))?;
-    write!(
-        stream,
-        "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\nConnection: close\r\n\r\n"
-    )?;
-    let mut response = String::new();
-    stream.read_to_string(&mut response)?;
-    let code = response.split(' ').nth(1).and_then(|c| c.parse().ok()).unwrap_or(0);
-    let body = response.split_once("\r\n\r\n").map(|(_, b)| b.to_string()).unwrap_or_default();
-    Ok((code, body))
+/// (status code, body) of one request.
+fn request(port: u16, method: &str, path: &str) -> (u16, String) {
+    let HttpResponse { code, body } = http_request(port, method, path).unwrap();
+    (code, body)
 }
 
 fn get_json(port: u16, path: &str) -> Value {
-    let (code, body) = http_request(port, "GET", path).unwrap();
+    let (code, body) = request(port, "GET", path);
     assert_eq!(code, 200, "GET {path}: {body}");
     serde_json::from_str(&body).unwrap()
 }
@@ -131,15 +104,8 @@ fn status(port: u16) -> Value {
     get_json(port, "/status")
 }
 
-fn wait_for<T>(what: &str, mut f: impl FnMut() -> Option<T>) -> T {
-    let end = Instant::now() + WAIT;
-    loop {
-        if let Some(v) = f() {
-            return v;
-        }
-        assert!(Instant::now() < end, "timed out waiting for {what}");
-        std::thread::sleep(Duration::from_millis(50));
-    }
+fn wait_for<T>(what: &str, f: impl FnMut() -> Option<T>) -> T {
+    wait_until(what, WAIT, POLL, f)
 }
 
 fn f(v: &Value, path: &[&str]) -> f64 {
@@ -270,10 +236,10 @@ fn serves_frames_obeys_commands_and_reports_state() {
         (u(&s, "cmd_rejected") >= rejected_before + 3 && u(&s, "frames_published") > frames_before)
             .then_some(())
     });
-    assert_eq!(http_request(http, "GET", "/healthz").unwrap(), (200, "ok".to_string()));
+    assert_eq!(request(http, "GET", "/healthz"), (200, "ok".to_string()));
 
     // What the edge sends back: cost maps counted, status kept, bad hazards rejected.
-    assert_eq!(http_request(http, "GET", "/edge/status").unwrap().0, 404);
+    assert_eq!(request(http, "GET", "/edge/status").0, 404);
     let costmaps_before = u(&status(http), "costmaps_received");
     for i in 0..5u8 {
         session.put("lac/robot/go1/costmap", vec![i; 16]).wait().unwrap();
@@ -294,10 +260,10 @@ fn serves_frames_obeys_commands_and_reports_state() {
     let now = f(&s, &["wall_time_s"]) + 3600.0;
     assert_eq!(get_json(http, &format!("/costmaps?since_s={now}"))["count"].as_u64(), Some(0));
     assert_eq!(get_json(http, "/edge/status")["robot_id"], "go1");
-    assert_eq!(http_request(http, "GET", "/edge/hazards").unwrap().0, 404);
+    assert_eq!(request(http, "GET", "/edge/hazards").0, 404);
 
     // Pause freezes simulated time and frames; resume lets them run.
-    let (code, body) = http_request(http, "POST", "/pause").unwrap();
+    let (code, body) = request(http, "POST", "/pause");
     assert_eq!(code, 200, "{body}");
     let paused = status(http);
     assert_eq!(paused["paused"], true);
@@ -305,7 +271,7 @@ fn serves_frames_obeys_commands_and_reports_state() {
     let still = status(http);
     assert_eq!(f(&still, &["sim_time_s"]), f(&paused, &["sim_time_s"]));
     assert_eq!(u(&still, "frames_published"), u(&paused, "frames_published"));
-    assert_eq!(http_request(http, "POST", "/resume").unwrap().0, 200);
+    assert_eq!(request(http, "POST", "/resume").0, 200);
     wait_for("time to run again", || {
         (f(&status(http), &["sim_time_s"]) > f(&still, &["sim_time_s"])).then_some(())
     });
@@ -314,9 +280,7 @@ fn serves_frames_obeys_commands_and_reports_state() {
     drop(cmd_publisher);
     session.close().wait().unwrap();
     let mut served = served;
-    let pid = served.child.id().to_string();
-    assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
-    let exit = wait_for("the process to exit", || served.child.try_wait().unwrap());
+    let exit = served.process.signal_and_wait("TERM", WAIT).expect("the process exits");
     assert!(exit.success(), "exit status {exit}");
 }
 
@@ -324,8 +288,26 @@ fn serves_frames_obeys_commands_and_reports_state() {
 fn exit_on_finish_ends_a_timed_out_run() {
     let dir = tempfile::tempdir().unwrap();
     let mut served = start(dir.path(), "hurry", &["--exit-on-finish", "--no-goal"]);
-    let exit = wait_for("the process to exit", || served.child.try_wait().unwrap());
+    let exit = served.process.wait(WAIT).expect("the process exits");
     assert!(exit.success(), "exit status {exit}");
-    let log = std::fs::read_to_string(dir.path().join("serve-hurry.log")).unwrap();
+    let log = served.process.log();
     assert!(log.contains("run finished") && log.contains("timed_out"), "{log}");
+}
+
+#[test]
+fn the_old_http_key_is_refused_naming_the_new_one() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("room.toml"), ROOM).unwrap();
+    std::fs::write(dir.path().join("old.toml"), "http = \"127.0.0.1:8090\"\n").unwrap();
+    let mut process = Spawned::builder(env!("CARGO_BIN_EXE_lac-sim"), dir.path().join("old.log"))
+        .arg("serve")
+        .arg("--scenario")
+        .arg(dir.path().join("room.toml"))
+        .arg("--config")
+        .arg(dir.path().join("old.toml"))
+        .spawn();
+    let exit = process.wait(WAIT).expect("the process exits");
+    assert!(!exit.success(), "exit status {exit}");
+    let log = process.log();
+    assert!(log.contains("key `http` was renamed to `http.listen`"), "{log}");
 }

@@ -1,6 +1,7 @@
 //! `lac-sim serve`: the simulator as a real-time robot on zenoh for a separate
 //! `lac-edge run`, with its run state over HTTP.
 
+use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use anyhow::{Context, anyhow};
@@ -23,9 +24,9 @@ pub struct ServeArgs {
     /// Serve configuration file (TOML; see docs/sim-serve.md).
     #[arg(long, env = "LAC_SIM_CONFIG")]
     config: Option<PathBuf>,
-    /// HTTP status server address [default 127.0.0.1:8090].
+    /// HTTP status server address [config: http.listen, default 127.0.0.1:8090].
     #[arg(long, env = "LAC_SIM_HTTP")]
-    http: Option<String>,
+    http: Option<SocketAddr>,
     /// Zenoh endpoint to connect to, e.g. tcp/edge:7447 (repeatable; env: comma-separated).
     #[arg(long = "zenoh-connect", env = "LAC_SIM_ZENOH_CONNECT", value_delimiter = ',')]
     zenoh_connect: Vec<String>,
@@ -84,8 +85,8 @@ impl ServeArgs {
         if let Some(v) = self.realtime_factor {
             config.realtime_factor = v;
         }
-        if let Some(v) = &self.http {
-            config.http = v.clone();
+        if let Some(v) = self.http {
+            config.http.listen = v;
         }
         if !self.zenoh_connect.is_empty() {
             config.zenoh.connect = self.zenoh_connect.clone();

@@ -1,10 +1,11 @@
-//! Settings of `lac-sim serve`: the optional TOML file (`[zenoh]` table, camera, rates,
-//! ids) with defaults; command-line flags override it field by field.
+//! Settings of `lac-sim serve`: the optional TOML file (`[zenoh]` and `[http]` tables,
+//! camera, rates, ids) with defaults; command-line flags override it field by field.
 
+use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4};
 use std::path::Path;
 
 use anyhow::{Context, anyhow};
-use lac_shared::{KeySpace, RobotId, ZenohSettings};
+use lac_shared::{KeySpace, RenamedKeyError, RobotId, ZenohSettings};
 use serde::Deserialize;
 
 use super::observed::DEFAULT_COSTMAP_RING;
@@ -12,7 +13,21 @@ use crate::render::{CameraConfig, DEFAULT_CAMERA_RATE_HZ};
 use crate::stepper::{DEFAULT_CMD_TIMEOUT_S, DEFAULT_PHYSICS_DT_S, StepperSettings};
 
 /// Default HTTP address of the status server.
-pub const DEFAULT_HTTP: &str = "127.0.0.1:8090";
+pub const DEFAULT_HTTP: SocketAddr =
+    SocketAddr::V4(SocketAddrV4::new(Ipv4Addr::new(127, 0, 0, 1), 8090));
+
+/// The `[http]` table: where the status server listens.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HttpSettings {
+    pub listen: SocketAddr,
+}
+
+impl Default for HttpSettings {
+    fn default() -> Self {
+        Self { listen: DEFAULT_HTTP }
+    }
+}
 
 /// The serve configuration file; every key optional.
 ///
@@ -24,8 +39,9 @@ pub const DEFAULT_HTTP: &str = "127.0.0.1:8090";
 /// physics_dt_s = 0.02
 /// cmd_timeout_s = 0.5
 /// status_rate_hz = 2.0
-/// http = "127.0.0.1:8090"
 /// camera = { width = 320, height = 240 }
+/// [http]
+/// listen = "127.0.0.1:8090"
 /// [zenoh]
 /// listen = ["tcp/0.0.0.0:7448"]
 /// ```
@@ -42,8 +58,8 @@ pub struct ServeConfig {
     pub cmd_timeout_s: f64,
     /// Rate of the `{prefix}/sim/{id}/status` publication, Hz (wall clock).
     pub status_rate_hz: f64,
-    /// Address of the HTTP status server.
-    pub http: String,
+    /// The HTTP status server.
+    pub http: HttpSettings,
     /// Window of `costmap_rate_hz` in `/status`, wall seconds.
     pub costmap_rate_window_s: f64,
     /// Cost-map arrival times kept for `/costmaps`.
@@ -62,7 +78,7 @@ impl Default for ServeConfig {
             physics_dt_s: DEFAULT_PHYSICS_DT_S,
             cmd_timeout_s: DEFAULT_CMD_TIMEOUT_S,
             status_rate_hz: 2.0,
-            http: DEFAULT_HTTP.into(),
+            http: HttpSettings::default(),
             costmap_rate_window_s: 2.0,
             costmap_ring: DEFAULT_COSTMAP_RING,
             camera: CameraConfig::default(),
@@ -76,7 +92,15 @@ impl ServeConfig {
     pub fn load(path: &Path) -> anyhow::Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read {}", path.display()))?;
-        toml::from_str(&text).with_context(|| format!("{}", path.display()))
+        Self::parse(&text).with_context(|| format!("{}", path.display()))
+    }
+
+    /// Parses the file's text; a renamed key is rejected naming its new spelling.
+    pub fn parse(text: &str) -> anyhow::Result<Self> {
+        let table: toml::Table = toml::from_str(text)?;
+        check_renamed_keys(&table)?;
+        // Parsed again from the text so that errors point at a line.
+        Ok(toml::from_str(text)?)
     }
 
     /// Checks rates, ids, the camera and the zenoh settings.
@@ -113,6 +137,17 @@ impl ServeConfig {
     }
 }
 
+/// Old spellings still in `table`. `http` as a string is the old address; as a table it
+/// is the new `[http]`, which `lac_shared::check_renamed` (path presence) cannot tell apart.
+fn check_renamed_keys(table: &toml::Table) -> Result<(), RenamedKeyError> {
+    match table.get("http") {
+        Some(toml::Value::String(_)) => {
+            Err(RenamedKeyError { old: "http".into(), new: "http.listen".into() })
+        }
+        _ => Ok(()),
+    }
+}
+
 /// `{prefix}/sim/{id}/status`: the simulator's run state as JSON.
 pub fn sim_status_key(keys: &KeySpace, id: &RobotId) -> String {
     format!("{}/sim/{id}/status", keys.prefix())
@@ -136,5 +171,25 @@ mod tests {
         assert!(toml::from_str::<ServeConfig>("camera_rate = 5.0").is_err());
         let bad = ServeConfig { realtime_factor: 0.0, ..ServeConfig::default() };
         assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn http_is_a_table_with_a_socket_address() {
+        let config = ServeConfig::parse("[http]\nlisten = \"0.0.0.0:9000\"\n").unwrap();
+        assert_eq!(config.http.listen, "0.0.0.0:9000".parse::<SocketAddr>().unwrap());
+        assert_eq!(ServeConfig::parse("").unwrap().http.listen, DEFAULT_HTTP);
+        assert_eq!(DEFAULT_HTTP.to_string(), "127.0.0.1:8090");
+        for bad in ["[http]\nlisten = \"not an address\"\n", "[http]\nport = 9000\n"] {
+            assert!(ServeConfig::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn the_old_http_string_names_its_new_key() {
+        let err = ServeConfig::parse("http = \"127.0.0.1:8090\"\n").unwrap_err();
+        assert_eq!(err.to_string(), "key `http` was renamed to `http.listen`");
+        // Anything else under `http` is not the old spelling; serde judges it.
+        let err = ServeConfig::parse("http = 8090\n").unwrap_err();
+        assert!(!err.to_string().contains("renamed"), "{err}");
     }
 }

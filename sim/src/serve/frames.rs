@@ -53,7 +53,9 @@ pub fn spawn_renderer(
                 Ok(()) => Counters::bump(&shared.counters.frames_published),
                 Err(e) => {
                     Counters::bump(&shared.counters.frames_failed);
-                    warn!(seq = job.seq, error = %e, "frame not published");
+                    if let Some(suppressed) = shared.warn_allowed("frame_publish") {
+                        warn!(seq = job.seq, suppressed, error = %e, "frame not published");
+                    }
                 }
             }
         }

@@ -11,7 +11,6 @@ pub mod http;
 pub mod observed;
 pub mod publish;
 pub mod shell;
-pub mod signals;
 pub mod snapshot;
 pub mod state;
 pub mod world_loop;

@@ -51,7 +51,6 @@ pub async fn publish_status(
 ) {
     let mut ticks = tokio::time::interval(period);
     ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-    let mut failures = 0u64;
     loop {
         ticks.tick().await;
         let json = match serde_json::to_vec(&shared.status()) {
@@ -61,11 +60,10 @@ pub async fn publish_status(
                 continue;
             }
         };
-        if let Err(e) = session.put(&key, json).await {
-            failures += 1;
-            if failures <= 10 || failures.is_multiple_of(100) {
-                warn!(%key, error = %e, "cannot publish the run state");
-            }
+        if let Err(e) = session.put(&key, json).await
+            && let Some(suppressed) = shared.warn_allowed("status_publish")
+        {
+            warn!(%key, suppressed, error = %e, "cannot publish the run state");
         }
     }
 }

@@ -7,6 +7,7 @@ use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, anyhow};
+use lac_shared::process::{ShutdownSignals, WarnThrottle, open_session};
 use lac_shared::{Goal, Limits};
 use tracing::{error, info, warn};
 use zenoh::Wait;
@@ -18,9 +19,8 @@ use super::config::{ServeConfig, sim_status_key};
 use super::frames::{FrameSink, RenderJob, spawn_renderer};
 use super::observed::EdgeObservations;
 use super::publish::{publish_goals, publish_status};
-use super::signals::Signals;
 use super::snapshot::CoreSnapshot;
-use super::state::{Counters, SharedState, lock};
+use super::state::{Counters, SharedState, WARN_INTERVAL, lock};
 use super::world_loop::WorldLoop;
 use crate::render::Renderer;
 use crate::scenario::Scenario;
@@ -44,14 +44,9 @@ fn zerr(what: &'static str) -> impl Fn(zenoh::Error) -> anyhow::Error {
     move |e| anyhow!("{what}: {e}")
 }
 
-/// Logs the first few occurrences of a recurring problem, then every hundredth.
-fn worth_logging(count: u64) -> bool {
-    count <= 10 || count.is_multiple_of(100)
-}
-
 /// Serves the scenario until SIGINT/SIGTERM (or the end of the run with `exit_on_finish`).
 pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
-    let mut signals = Signals::new()?;
+    let mut signals = ShutdownSignals::new().context("cannot watch SIGTERM and SIGINT")?;
     let ServeOptions { scenario, route, config, publish_goal, exit_on_finish } = options;
     config.validate()?;
     let keys = config.keys()?;
@@ -72,15 +67,15 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
         observed: Mutex::new(EdgeObservations::new(config.costmap_ring)),
         counters: Counters::default(),
         shutdown: Default::default(),
+        warnings: Mutex::new(WarnThrottle::new(WARN_INTERVAL)),
     });
 
-    let listener = tokio::net::TcpListener::bind(&config.http)
+    let listener = tokio::net::TcpListener::bind(config.http.listen)
         .await
-        .with_context(|| format!("cannot listen for HTTP on {}", config.http))?;
+        .with_context(|| format!("cannot listen for HTTP on {}", config.http.listen))?;
     let http_addr = listener.local_addr().context("HTTP listener address")?;
 
-    let zenoh_config = config.zenoh.to_config().map_err(|e| anyhow!("`zenoh`: {e}"))?;
-    let session = zenoh::open(zenoh_config).await.map_err(zerr("cannot open the zenoh session"))?;
+    let session = open_session(&config.zenoh).await?;
     let rgbd = session
         .declare_publisher(keys.rgbd(&id))
         .congestion_control(CongestionControl::Drop)
@@ -107,8 +102,8 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
                     }
                     Err(e) => {
                         let n = shared.counters.cmd_rejected.fetch_add(1, Ordering::Relaxed) + 1;
-                        if worth_logging(n) {
-                            warn!(rejected = n, error = %e, "velocity command rejected");
+                        if let Some(suppressed) = shared.warn_allowed("cmd_vel") {
+                            warn!(rejected = n, suppressed, error = %e, "velocity command rejected");
                         }
                     }
                 }
@@ -133,8 +128,9 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
             .declare_subscriber(keys.status(&id))
             .callback(move |sample| {
                 let bytes = sample.payload().to_bytes();
-                if !lock(&shared.observed).edge_status_arrived(&bytes, &limits) {
-                    warn!("edge status rejected");
+                let valid = lock(&shared.observed).edge_status_arrived(&bytes, &limits);
+                if !valid && let Some(suppressed) = shared.warn_allowed("edge_status") {
+                    warn!(suppressed, "edge status rejected");
                 }
             })
             .await
@@ -146,8 +142,9 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
             .declare_subscriber(keys.hazards(&id))
             .callback(move |sample| {
                 let bytes = sample.payload().to_bytes();
-                if !lock(&shared.observed).hazards_arrived(&bytes, &limits) {
-                    warn!("edge hazards message rejected");
+                let valid = lock(&shared.observed).hazards_arrived(&bytes, &limits);
+                if !valid && let Some(suppressed) = shared.warn_allowed("hazards") {
+                    warn!(suppressed, "edge hazards message rejected");
                 }
             })
             .await

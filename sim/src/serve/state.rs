@@ -3,8 +3,9 @@
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
+use lac_shared::process::WarnThrottle;
 use serde::Serialize;
 
 use super::clock::SimClock;
@@ -43,7 +44,12 @@ pub struct SharedState {
     pub observed: Mutex<EdgeObservations>,
     pub counters: Counters,
     pub shutdown: AtomicBool,
+    /// One warning per cause per [`WARN_INTERVAL`], so bad input cannot flood the log.
+    pub warnings: Mutex<WarnThrottle>,
 }
+
+/// How often a recurring warning of one cause is logged at most (wall clock).
+pub const WARN_INTERVAL: Duration = Duration::from_secs(1);
 
 /// Locks a mutex, carrying on with the data if a holder panicked.
 pub fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -76,6 +82,12 @@ impl SharedState {
     /// Wall seconds since serve start.
     pub fn wall_s(&self) -> f64 {
         self.started.elapsed().as_secs_f64()
+    }
+
+    /// `Some(n)` when a warning of `kind` may be logged now, `n` being those of its kind
+    /// held back since the last one.
+    pub fn warn_allowed(&self, kind: &str) -> Option<u64> {
+        lock(&self.warnings).allow(kind, self.started.elapsed())
     }
 
     pub fn is_shutting_down(&self) -> bool {
