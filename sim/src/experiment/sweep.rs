@@ -2,8 +2,8 @@
 //! temperature T and the VLM latency vary, to show where proactive mapping stops helping.
 
 use image::{Rgb, RgbImage};
-use lac_reason::SceneOracle;
 use lac_edge::map::SigmaMethod;
+use lac_reason::SceneOracle;
 use serde::{Deserialize, Serialize};
 
 use super::method::Method;
