@@ -39,7 +39,10 @@ ensure_components() {
 # `cargo test` with its output kept for the summary; the exit status is cargo's.
 cargo_tests() {
   mkdir -p "$ROOT/target"
-  cargo test --workspace --locked --no-fail-fast "$@" 2>&1 | tee "$ROOT/target/test-output.txt"
+  # No arguments: the whole workspace; otherwise what they select (e.g. `-p lac-shared`).
+  local scope=(--workspace)
+  [ $# -gt 0 ] && scope=()
+  cargo test "${scope[@]}" --locked --no-fail-fast "$@" 2>&1 | tee "$ROOT/target/test-output.txt"
   return "${PIPESTATUS[0]}"
 }
 

@@ -8,6 +8,7 @@ use std::time::Duration;
 
 use edge_run_support::*;
 use lac_shared::{CloudLink, Goal, Limits};
+use zenoh::qos::CongestionControl;
 
 fn stamp_of(seq: u64) -> f64 {
     100.0 + 0.1 * seq as f64
@@ -281,8 +282,10 @@ async fn a_burst_is_processed_newest_first_and_every_frame_is_accounted_for() {
     let frames: Vec<Vec<u8>> = (0..n)
         .map(|seq| scene_frame(ROBOT, seq, stamp_of(seq), 640, 480).encode().unwrap())
         .collect();
+    // Blocking congestion control: under load zenoh's default (drop) may shed a frame
+    // before it reaches the edge, which is the transport's loss, not the edge's.
     for bytes in frames {
-        session.put(&key, bytes).await.unwrap();
+        session.put(&key, bytes).congestion_control(CongestionControl::Block).await.unwrap();
     }
     // Commands in arrival order until the newest frame's.
     let last = stamp_of(n - 1);
