@@ -16,10 +16,10 @@ pub struct HttpResponse {
 pub fn http_request(port: u16, method: &str, path: &str) -> std::io::Result<HttpResponse> {
     let mut stream = TcpStream::connect(("127.0.0.1", port))?;
     stream.set_read_timeout(Some(Duration::from_secs(10)))?;
-    write!(
-        stream,
+    let request = format!(
         "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\nConnection: close\r\n\r\n"
-    )?;
+    );
+    stream.write_all(request.as_bytes())?;
     let mut response = String::new();
     stream.read_to_string(&mut response)?;
     let code = response.split(' ').nth(1).and_then(|c| c.parse().ok()).unwrap_or(0);
@@ -42,9 +42,15 @@ mod tests {
         let port = listener.local_addr().expect("has an address").port();
         let server = std::thread::spawn(move || {
             let (mut conn, _) = listener.accept().expect("accepts");
-            let mut buf = [0u8; 1024];
-            let n = conn.read(&mut buf).expect("reads");
-            let request = String::from_utf8_lossy(&buf[..n]).into_owned();
+            // Read the whole head: closing with unread bytes would reset the connection.
+            let mut request = Vec::new();
+            let mut byte = [0u8; 1];
+            while !request.ends_with(b"\r\n\r\n") {
+                let n = conn.read(&mut byte).expect("reads");
+                assert!(n == 1, "request head ends early: {request:?}");
+                request.push(byte[0]);
+            }
+            let request = String::from_utf8_lossy(&request).into_owned();
             conn.write_all(b"HTTP/1.1 404 Not Found\r\nContent-Length: 4\r\n\r\nnope")
                 .expect("writes");
             request
