@@ -3,8 +3,12 @@
 //! differences and duplicates; rejects missing fields, scores outside 1..3 and non-JSON
 //! with an error precise enough to re-ask the model with.
 
+mod parallel_maps;
+
 use lac_shared::normalize_label;
 use serde_json::{Map, Value};
+
+pub use parallel_maps::{is_parallel_maps, parse_parallel_maps};
 
 /// Largest model answer considered.
 pub const MAX_ANSWER_BYTES: usize = 256 * 1024;
@@ -261,11 +265,21 @@ fn evaluation_of(
     Ok(Evaluation { label: normalize_label(label), anxiety, reasoning })
 }
 
-/// Parses the emotion evaluator's answer. Accepted shapes:
-/// `{"evaluations": [{"label", "anxiety_reasoning", "anxiety_score"}]}`, a bare list of
-/// such entries under any key, or a map from label to `{"anxiety_reasoning", "anxiety_score"}`.
+/// Parses the emotion evaluator's answer. One answer is read in one shape, the first of
+/// these that it has (fields outside that shape are ignored):
+/// 1. `{"evaluations": [{"label", "anxiety_reasoning", "anxiety_score"}]}`;
+/// 2. the reference implementation's parallel maps, `{"anxiety_reasoning": {label: text},
+///    "anxiety_score": {label: score}}`, paired by normalised label
+///    ([`parse_parallel_maps`]);
+/// 3. a list of such entries under any other key;
+/// 4. a map from label to `{"anxiety_reasoning", "anxiety_score"}`.
+///
+/// In every shape a score is required and its reasoning optional.
 pub fn parse_evaluator(text: &str) -> Result<Vec<Evaluation>, ParseError> {
     let map = extract_json(text)?;
+    if !map.contains_key("evaluations") && is_parallel_maps(&map) {
+        return parse_parallel_maps(&map);
+    }
     let list = map.get("evaluations").or_else(|| {
         map.values().find(|v| v.as_array().is_some_and(|a| a.iter().all(Value::is_object)))
     });
