@@ -1,6 +1,8 @@
 //! The `text-signs` backend: reads text in the frame with PP-OCR, groups lines that
 //! sit together into signs, and turns a sign whose text holds a hazard phrase (WET
-//! FLOOR, DANGER, ...) or names a current hazard label into a mask over the sign.
+//! FLOOR, DANGER, ...; found even where OCR merged words or confused look-alike
+//! characters, see [`super::phrases`]) or names a current hazard label into a mask over
+//! the sign.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -10,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::det::{DetectorConfig, TextDetector};
 use super::geometry::{Point, convex_hull, fill_convex};
+use super::phrases::PhraseMatcher;
 use super::rec::{TextLine, TextRecognizer};
 use crate::map::Anxiety;
 use crate::perceive::matching::content_words;
@@ -34,7 +37,8 @@ pub struct SignReaderConfig {
     pub detector: DetectorConfig,
     /// Lines read with a lower mean character probability are ignored.
     pub min_text_confidence: f32,
-    /// Phrases that make a sign a hazard (matched as whole words, any case).
+    /// Phrases that make a sign a hazard (any case; matched through merged or split
+    /// words and look-alike characters by the rule of [`super::phrases`]).
     pub hazard_phrases: Vec<String>,
     /// Anxiety of a sign found by its phrase (a matched hazard label keeps its own).
     pub anxiety: u8,
@@ -80,20 +84,6 @@ pub struct SignText {
     pub confidence: f32,
     /// Convex outline of the sign region (text grown by the margin), frame pixels.
     pub outline: Vec<Point>,
-}
-
-/// Upper-case words of a text (letters and digits only).
-pub fn words(text: &str) -> Vec<String> {
-    text.split(|c: char| !c.is_alphanumeric())
-        .filter(|w| !w.is_empty())
-        .map(str::to_uppercase)
-        .collect()
-}
-
-/// Whether the words of `phrase` appear consecutively in `text_words`.
-pub fn contains_phrase(text_words: &[String], phrase: &str) -> bool {
-    let p = words(phrase);
-    !p.is_empty() && text_words.windows(p.len()).any(|w| w == p.as_slice())
 }
 
 /// Whether the sign text names `label`: every content word of the label that does not
@@ -195,6 +185,7 @@ pub struct SignReader {
     detector: TextDetector,
     recognizer: TextRecognizer,
     config: SignReaderConfig,
+    phrases: PhraseMatcher,
     last_signs: Vec<SignText>,
 }
 
@@ -223,7 +214,8 @@ impl SignReader {
         let recognizer =
             TextRecognizer::load(&config.models.join(&config.rec_model), &config.runtime)
                 .map_err(backend_error)?;
-        Ok(SignReader { detector, recognizer, config, last_signs: Vec::new() })
+        let phrases = PhraseMatcher::new(&config.hazard_phrases);
+        Ok(SignReader { detector, recognizer, config, phrases, last_signs: Vec::new() })
     }
 
     /// Every sign read in `image`, hazardous or not, with the time per stage.
@@ -246,19 +238,21 @@ impl SignReader {
         &self.last_signs
     }
 
-    /// The hazard a sign stands for: a current label it names (with that label's
-    /// anxiety, or the configured one when unscored), else a hazard phrase it holds.
+    /// The hazard a sign stands for: a current label its text names (with that label's
+    /// anxiety, or the configured one when unscored), else a hazard phrase it holds,
+    /// labelled by the text with its phrases spelled out ("DANGERKEEP 0UT" ->
+    /// "danger keep out sign"). Labels are looked for in that repaired text too.
     pub fn hazard_of(&self, sign: &SignText, hazards: &[HazardQuery]) -> Option<(String, Anxiety)> {
-        if let Some(h) = hazards.iter().find(|h| names_label(&sign.text, &h.label)) {
+        let repaired = self.phrases.repaired(&sign.text);
+        if let Some(h) = hazards.iter().find(|h| names_label(&repaired, &h.label)) {
             let anxiety = match h.anxiety {
                 Anxiety::Unscored => Anxiety::Level(self.config.anxiety),
                 a => a,
             };
             return Some((h.label.clone(), anxiety));
         }
-        let w = words(&sign.text);
-        self.config.hazard_phrases.iter().any(|p| contains_phrase(&w, p)).then(|| {
-            (normalize_label(&format!("{} sign", sign.text)), Anxiety::Level(self.config.anxiety))
+        self.phrases.any_in(&sign.text).then(|| {
+            (normalize_label(&format!("{repaired} sign")), Anxiety::Level(self.config.anxiety))
         })
     }
 }
@@ -308,16 +302,6 @@ mod tests {
             corners: [[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
             det_score: 0.8,
         }
-    }
-
-    #[test]
-    fn phrases_match_whole_words_in_any_case() {
-        let w = words("Caution: wet-floor!");
-        assert!(contains_phrase(&w, "WET FLOOR"));
-        assert!(contains_phrase(&w, "caution"));
-        assert!(!contains_phrase(&w, "FLOOR WET"));
-        assert!(!contains_phrase(&words("WETFLOOR"), "WET FLOOR"));
-        assert!(!contains_phrase(&w, ""));
     }
 
     #[test]
