@@ -366,9 +366,8 @@ impl EdgeCore {
         let clock = self.clock.clone();
         let since = |start: Duration| clock.now().saturating_sub(start);
         let t_follow = clock.now();
-        if map.follow(pose.x, pose.y).is_some() {
-            self.planner = None;
-        }
+        // A shift is reported by the map's next `take_changes`; the planner follows it.
+        map.follow(pose.x, pose.y);
         let t_follow = since(t_follow);
         let t1 = clock.now();
         map.integrate_frame(&depth_frame(frame), masks.as_ref())?;
@@ -432,7 +431,16 @@ impl EdgeCore {
             return PlanState::NoPath;
         };
         let due = self.last_replan_at.is_none_or(|t| now - t >= self.config.replan_interval_s);
-        if recentered || self.planner.is_none() {
+        // After a window shift the planner translates its search by the offset; it starts
+        // afresh only when there is none or the goal left the window.
+        if recentered
+            && let Some(planner) = self.planner.as_mut()
+            && let Err(e) = planner.shift_window(map.last_shift(), costs)
+        {
+            debug!(error = %e, "planner restarts after the window shift");
+            self.planner = None;
+        }
+        if self.planner.is_none() {
             match DStarLite::new(geometry, costs, start, goal_cell, self.config.planner) {
                 Ok(p) => self.planner = Some(p),
                 Err(e) => {

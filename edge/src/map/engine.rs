@@ -58,6 +58,9 @@ pub struct CostMapEngine {
     changed: Vec<u32>,
     change_pending: Vec<bool>,
     recentered: bool,
+    /// Window shift in cells since the last `take_changes`, and the one it reported.
+    pending_shift: (i64, i64),
+    taken_shift: (i64, i64),
 }
 
 impl CostMapEngine {
@@ -110,6 +113,8 @@ impl CostMapEngine {
             changed: Vec::new(),
             change_pending: dense(n, false),
             recentered: false,
+            pending_shift: (0, 0),
+            taken_shift: (0, 0),
             config,
             geometry,
         };
@@ -304,7 +309,14 @@ impl CostMapEngine {
             self.change_pending[c as usize] = false;
         }
         let recentered = std::mem::replace(&mut self.recentered, false);
+        self.taken_shift = std::mem::take(&mut self.pending_shift);
         (std::mem::take(&mut self.changed), recentered)
+    }
+
+    /// Total window shift `(dx, dy)` in cells (see [`shift`](Self::shift)) between the last
+    /// two `take_changes` calls, so a planner can translate its state instead of restarting.
+    pub fn last_shift(&self) -> (i64, i64) {
+        self.taken_shift
     }
 
     /// Sets the anxiety of every cell of `label` (a new score from the cloud).
@@ -424,6 +436,7 @@ impl CostMapEngine {
         self.change_pending.fill(false);
         self.changed.clear();
         self.recentered = true;
+        self.pending_shift = (self.pending_shift.0 + dx, self.pending_shift.1 + dy);
         let r = self.propagator.max_radius();
         let exposed = exposed_strips(w, h, dx, dy);
         for rect in &exposed {

@@ -1,6 +1,12 @@
 //! Optimised D* Lite (Koenig & Likhachev 2002, Fig. 4): a backward incremental search from
 //! the goal that keeps `g`/`rhs` values between calls, so edge-cost changes and start moves
 //! (through the key modifier `k_m`) are repaired locally instead of replanned from scratch.
+//!
+//! The search is rooted at the goal, so a cost rise at a cell whose distance to the goal
+//! is a small fraction of the start's invalidates most of the tree: every cell behind it
+//! is raised and expanded twice. When the nearest raised cell lies below
+//! [`DEFAULT_FRESH_FRACTION`] of the start's distance, `compute` searches afresh in place
+//! (same allocations) instead; `lac-bench plan` measures both sides of that rule.
 
 use serde::Serialize;
 
@@ -10,6 +16,11 @@ use super::{CostGraph, PlanError, PlannerConfig};
 use crate::map::{CellRect, GridGeometry};
 
 const INF: f64 = f64::INFINITY;
+
+/// Searches afresh when a cost rise lies closer to the goal than this fraction of the
+/// start's distance to it. Measured on `lac-bench plan` (800x800, blobs on the route):
+/// a rise at half the route costs the repair about as much as a fresh search.
+pub const DEFAULT_FRESH_FRACTION: f64 = 0.5;
 
 /// Result of one [`DStarLite::compute`] call. `expanded` counts vertex expansions in that call.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -47,21 +58,26 @@ impl PlanOutcome {
 /// and `compute` again, which only repairs what the changes invalidated.
 #[derive(Debug, Clone)]
 pub struct DStarLite {
-    graph: CostGraph,
-    g: Vec<f64>,
-    rhs: Vec<f64>,
-    queue: KeyQueue,
-    start: usize,
+    pub(super) graph: CostGraph,
+    pub(super) g: Vec<f64>,
+    pub(super) rhs: Vec<f64>,
+    pub(super) queue: KeyQueue,
+    pub(super) start: usize,
+    /// `(x, y)` of `start`, for heuristics without index division.
+    pub(super) start_xy: (usize, usize),
     /// Start at the last edge-cost change (`s_last` of the paper).
-    last_start: usize,
-    goal: usize,
+    pub(super) last_start: usize,
+    pub(super) goal: usize,
     /// Key modifier: sum of heuristic distances the start moved between cost changes.
-    km: f64,
+    pub(super) km: f64,
     max_expansions: Option<usize>,
     /// Outcome of the last finished `compute`; `None` once anything changed since.
-    outcome: Option<PlanOutcome>,
+    pub(super) outcome: Option<PlanOutcome>,
     marks: Vec<u32>,
     epoch: u32,
+    /// Smallest `min(g, rhs)` of a cell whose cost rose since the last `compute` started.
+    goal_side_rise: f64,
+    fresh_fraction: f64,
 }
 
 impl DStarLite {
@@ -77,6 +93,7 @@ impl DStarLite {
         config: PlannerConfig,
     ) -> Result<Self, PlanError> {
         let graph = CostGraph::new(geometry, costs, &config)?;
+        let geometry = *graph.geometry();
         let start = graph.index_of("start", start)?;
         let goal = graph.index_of("goal", goal)?;
         let n = graph.len();
@@ -86,6 +103,7 @@ impl DStarLite {
             rhs: vec![INF; n],
             queue: KeyQueue::new(n),
             start,
+            start_xy: graph_cell(start, geometry.width),
             last_start: start,
             goal,
             km: 0.0,
@@ -93,6 +111,8 @@ impl DStarLite {
             outcome: None,
             marks: vec![0; n],
             epoch: 0,
+            goal_side_rise: INF,
+            fresh_fraction: DEFAULT_FRESH_FRACTION,
         };
         planner.reset_search();
         Ok(planner)
@@ -126,12 +146,20 @@ impl DStarLite {
 
     /// Moves the start (the robot's cell). Cheap: the next `compute` reuses the search.
     pub fn move_start(&mut self, start: (usize, usize)) -> Result<(), PlanError> {
-        let start = self.graph.index_of("start", start)?;
-        if start != self.start {
-            self.start = start;
+        let index = self.graph.index_of("start", start)?;
+        if index != self.start {
+            self.start = index;
+            self.start_xy = start;
             self.outcome = None;
         }
         Ok(())
+    }
+
+    /// Sets the fraction of the start's distance to the goal below which a cost rise makes
+    /// the next `compute` search afresh (see the module docs); `0` always repairs,
+    /// `f64::INFINITY` searches afresh after every rise.
+    pub fn set_fresh_fraction(&mut self, fraction: f64) {
+        self.fresh_fraction = fraction;
     }
 
     /// Sets a new goal. The search tree is rooted at the goal, so this starts it afresh.
@@ -161,11 +189,38 @@ impl DStarLite {
                 }
             }
         }
-        if changes.is_empty() {
-            return Ok(0);
-        }
-        self.apply_changes(&changes);
+        self.apply_effective(&changes);
         Ok(changes.len())
+    }
+
+    /// Applies effective-cost changes that are known to be real and distinct. Changes whose
+    /// 5x5 block holds no cell with a finite `g` cannot alter any `rhs` (every edge they
+    /// change leads to an unreached cell) and only update the graph.
+    pub(super) fn apply_effective(&mut self, changes: &[(usize, f32)]) {
+        if changes.is_empty() {
+            return;
+        }
+        let geometry = *self.graph.geometry();
+        let reached = |planner: &Self, index: usize| {
+            let (x, y) = planner.graph.cell_of(index);
+            (y.saturating_sub(2)..(y + 3).min(geometry.height)).any(|ny| {
+                let row = ny * geometry.width;
+                (x.saturating_sub(2)..(x + 3).min(geometry.width))
+                    .any(|nx| planner.g[row + nx].is_finite())
+            })
+        };
+        let mut relevant = Vec::with_capacity(changes.len());
+        for &(index, value) in changes {
+            if index == self.goal || reached(self, index) {
+                relevant.push((index, value));
+            } else {
+                self.graph.set_effective(index, value);
+            }
+        }
+        if !relevant.is_empty() {
+            self.apply_changes(&relevant);
+        }
+        self.outcome = None;
     }
 
     /// Diffs `costs` (a full grid, same layout as at construction) against the planner's
@@ -202,12 +257,23 @@ impl DStarLite {
         if start != goal && !(self.graph.is_passable(start) && self.graph.is_passable(goal)) {
             return self.finish(PlanOutcome::NoPath { expanded: 0 });
         }
+        let start_distance = self.g[start].min(self.rhs[start]);
+        if self.goal_side_rise < self.fresh_fraction * start_distance {
+            tracing::debug!(
+                rise = self.goal_side_rise,
+                start = start_distance,
+                "cost rise near the goal: searching afresh"
+            );
+            self.reset_search();
+        }
+        self.goal_side_rise = INF;
         self.sync_key_modifier();
         let budget = self.max_expansions.unwrap_or(usize::MAX);
         let mut expanded = 0usize;
         loop {
             let top = self.queue.top();
-            let start_key = self.key(start);
+            let m = self.g[start].min(self.rhs[start]);
+            let start_key = if m.is_finite() { Key(m + self.km, m) } else { Key::INFINITE };
             let top_below_start = top.is_some_and(|(k, _)| k.less_than(&start_key));
             if !(top_below_start || self.rhs[start] > self.g[start]) {
                 break;
@@ -306,6 +372,7 @@ impl DStarLite {
         self.g.fill(INF);
         self.rhs.fill(INF);
         self.queue.clear();
+        self.goal_side_rise = INF;
         self.km = 0.0;
         self.last_start = self.start;
         self.rhs[self.goal] = 0.0;
@@ -314,10 +381,13 @@ impl DStarLite {
         self.outcome = None;
     }
 
+    #[inline]
     fn key(&self, s: usize) -> Key {
         let m = self.g[s].min(self.rhs[s]);
         if m.is_finite() {
-            Key(m + self.graph.heuristic(self.start, s) + self.km, m)
+            let (x, y) = self.graph.cell_of(s);
+            let h = self.graph.octile(x.abs_diff(self.start_xy.0), y.abs_diff(self.start_xy.1));
+            Key(m + h + self.km, m)
         } else {
             Key::INFINITE
         }
@@ -347,7 +417,7 @@ impl DStarLite {
     /// of its key for the current start (heuristics are measured from the start). The paper
     /// does this when edge costs change; doing it also before a search that follows a start
     /// move without cost changes keeps that search's termination test sound.
-    fn sync_key_modifier(&mut self) {
+    pub(super) fn sync_key_modifier(&mut self) {
         if self.last_start != self.start {
             self.km += self.graph.heuristic(self.last_start, self.start);
             self.last_start = self.start;
@@ -385,6 +455,10 @@ impl DStarLite {
         let old_edges: Vec<[(u32, f64); 8]> =
             affected.iter().map(|&u| self.graph.edges(u)).collect();
         for &(index, value) in changes {
+            if value > self.graph.effective(index) {
+                let reach = self.g[index].min(self.rhs[index]);
+                self.goal_side_rise = self.goal_side_rise.min(reach);
+            }
             self.graph.set_effective(index, value);
         }
         self.sync_key_modifier();
@@ -412,4 +486,9 @@ impl DStarLite {
         }
         self.outcome = None;
     }
+}
+
+/// `(x, y)` of cell `index` on a grid `width` cells wide.
+pub(super) fn graph_cell(index: usize, width: usize) -> (usize, usize) {
+    (index % width, index / width)
 }

@@ -17,6 +17,8 @@ pub enum PlanError {
     IndexOutOfGrid { index: usize, len: usize },
     #[error("{what} cell ({x}, {y}) is outside the {width}x{height} grid")]
     CellOutOfGrid { what: &'static str, x: usize, y: usize, width: usize, height: usize },
+    #[error("a window shift by ({dx}, {dy}) cells moves the goal out of the {width}x{height} grid")]
+    GoalLeftWindow { dx: i64, dy: i64, width: usize, height: usize },
     #[error("no passable cell within {radius} cells of ({x}, {y})")]
     NoFreeCell { x: usize, y: usize, radius: usize },
     #[error("invalid planner configuration: {field} {reason}")]

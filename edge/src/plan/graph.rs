@@ -91,6 +91,15 @@ impl CostGraph {
         &self.geometry
     }
 
+    /// Replaces the geometry by one of the same size (a moved window origin).
+    pub(crate) fn set_geometry(&mut self, geometry: GridGeometry) {
+        debug_assert_eq!(
+            (geometry.width, geometry.height),
+            (self.geometry.width, self.geometry.height)
+        );
+        self.geometry = geometry;
+    }
+
     pub fn len(&self) -> usize {
         self.cells.len()
     }
@@ -139,27 +148,40 @@ impl CostGraph {
         self.cells[index]
     }
 
-    /// `(x, y)` of a cell index.
+    /// `(x, y)` of a cell index (32-bit division: indices fit in `u32`, see [`MAX_CELLS`]).
+    #[inline]
     pub fn cell_of(&self, index: usize) -> (usize, usize) {
-        (index % self.geometry.width, index / self.geometry.width)
+        let (i, w) = (index as u32, self.geometry.width as u32);
+        ((i % w) as usize, (i / w) as usize)
     }
 
     /// The eight neighbours of cell `u` in [`NEIGHBOUR_OFFSETS`] order, each with its edge
     /// cost; `(NO_CELL, INFINITY)` outside the grid, `INFINITY` for a refused step.
+    #[inline]
     pub(crate) fn edges(&self, u: usize) -> [(u32, f64); 8] {
         let (w, h) = (self.geometry.width, self.geometry.height);
-        let (x, y) = (u % w, u / w);
+        let (x, y) = self.cell_of(u);
         let cu = self.cells[u];
         let mut out = [(NO_CELL, f64::INFINITY); 8];
+        let interior = x > 0 && y > 0 && x + 1 < w && y + 1 < h;
         for (d, &(dx, dy)) in NEIGHBOUR_OFFSETS.iter().enumerate() {
-            let (Some(nx), Some(ny)) = (x.checked_add_signed(dx), y.checked_add_signed(dy)) else {
-                continue;
+            let (nx, ny) = if interior {
+                (x.wrapping_add_signed(dx), y.wrapping_add_signed(dy))
+            } else {
+                let (Some(nx), Some(ny)) = (x.checked_add_signed(dx), y.checked_add_signed(dy))
+                else {
+                    continue;
+                };
+                if nx >= w || ny >= h {
+                    continue;
+                }
+                (nx, ny)
             };
-            if nx >= w || ny >= h {
-                continue;
-            }
             let v = ny * w + nx;
             out[d].0 = v as u32;
+            if !cu.is_finite() {
+                continue;
+            }
             let cv = self.cells[v];
             if !(cu.is_finite() && cv.is_finite()) {
                 continue;
@@ -197,10 +219,14 @@ impl CostGraph {
     /// Octile distance in metres between two cells, a lower bound on any path cost between
     /// them (every edge factor `1 + w x cost` is at least 1).
     pub fn heuristic(&self, a: usize, b: usize) -> f64 {
-        let w = self.geometry.width;
-        let dx = (a % w).abs_diff(b % w) as f64;
-        let dy = (a / w).abs_diff(b / w) as f64;
-        let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+        let ((ax, ay), (bx, by)) = (self.cell_of(a), self.cell_of(b));
+        self.octile(ax.abs_diff(bx), ay.abs_diff(by))
+    }
+
+    /// [`heuristic`](Self::heuristic) between cells `dx` columns and `dy` rows apart.
+    #[inline]
+    pub(crate) fn octile(&self, dx: usize, dy: usize) -> f64 {
+        let (lo, hi) = if dx < dy { (dx as f64, dy as f64) } else { (dy as f64, dx as f64) };
         ((hi - lo) + lo * SQRT_2) * self.geometry.resolution * HEURISTIC_SCALE
     }
 
@@ -221,6 +247,13 @@ impl CostGraph {
         } else {
             Err(PlanError::CellOutOfGrid { what, x, y, width: g.width, height: g.height })
         }
+    }
+
+    /// Translates the cells so new `(x, y)` holds old `(x + dx, y + dy)`; cells that come
+    /// from outside the grid become impassable.
+    pub(crate) fn translate(&mut self, dx: i64, dy: i64) {
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        super::shift::translate_grid(&mut self.cells, w, h, dx, dy, f32::INFINITY);
     }
 
     /// The configured lethal threshold.

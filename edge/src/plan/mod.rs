@@ -9,10 +9,11 @@ mod graph;
 mod grid_file;
 mod path;
 mod queue;
+mod shift;
 mod snap;
 
 pub use config::{CornerRule, PlannerConfig};
-pub use dstar_lite::{DStarLite, PlanOutcome};
+pub use dstar_lite::{DEFAULT_FRESH_FRACTION, DStarLite, PlanOutcome};
 pub use error::PlanError;
 pub use graph::{CostGraph, MAX_CELLS, NEIGHBOUR_OFFSETS};
 pub use grid_file::{CostGridFile, GridFileError, MAX_FILE_CELLS, read_cost_grid};

@@ -12,12 +12,26 @@ pub(crate) struct Key(pub f64, pub f64);
 impl Key {
     pub const INFINITE: Key = Key(f64::INFINITY, f64::INFINITY);
 
+    /// Lexicographic order. Keys are never NaN (sums of finite costs, or infinite), so
+    /// plain float comparisons order them totally and cost less than `total_cmp`.
+    #[inline]
     fn order(&self, other: &Key) -> Ordering {
-        self.0.total_cmp(&other.0).then(self.1.total_cmp(&other.1))
+        if self.0 < other.0 {
+            Ordering::Less
+        } else if self.0 > other.0 {
+            Ordering::Greater
+        } else if self.1 < other.1 {
+            Ordering::Less
+        } else if self.1 > other.1 {
+            Ordering::Greater
+        } else {
+            Ordering::Equal
+        }
     }
 
+    #[inline]
     pub fn less_than(&self, other: &Key) -> bool {
-        self.order(other) == Ordering::Less
+        self.0 < other.0 || (self.0 == other.0 && self.1 < other.1)
     }
 }
 
@@ -111,6 +125,26 @@ impl KeyQueue {
             self.heap.pop();
         }
         None
+    }
+
+    /// Moves every live entry to the vertex `map` gives it, dropping those it maps to
+    /// `None` (used when the grid under the queue is translated). Keys are kept.
+    pub fn remap(&mut self, map: impl Fn(usize) -> Option<usize>) {
+        let entries = std::mem::take(&mut self.heap).into_vec();
+        let live: Vec<(Key, usize)> = entries
+            .iter()
+            .filter(|e| self.is_live(e))
+            .filter_map(|e| map(e.vertex as usize).map(|v| (e.key, v)))
+            .collect();
+        self.clear();
+        let mut heap = entries;
+        heap.clear();
+        for (key, v) in live {
+            self.queued[v] = true;
+            self.live += 1;
+            heap.push(Entry { key, vertex: v as u32, stamp: self.stamp[v] });
+        }
+        self.heap = BinaryHeap::from(heap);
     }
 
     fn is_live(&self, e: &Entry) -> bool {
