@@ -4,37 +4,15 @@
 use lac_edge::core::{EdgeConfig, EdgeCore};
 use lac_edge::map::{Anxiety, MapSnapshot};
 use lac_edge::perceive::{HazardQuery, LabelImageSegmenter};
-use lac_shared::{
-    CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Hazard, HazardReport, InstanceLabel,
-    LabelImage, Pose3, RgbdFrame,
-};
+use lac_shared::{Hazard, HazardReport, InstanceLabel, RgbdFrame};
+use node_support::labels_all;
+
+mod node_support;
 
 /// A wall 1.5 m ahead, every pixel of it the instance `label`.
 fn frame(seq: u64, label: &str) -> RgbdFrame {
-    let (w, h) = (32u32, 24u32);
-    RgbdFrame {
-        header: FrameHeader {
-            robot_id: "go1".into(),
-            seq,
-            stamp: 0.1 * seq as f64,
-            intrinsics: CameraIntrinsics::from_hfov(w, h, 1.2),
-            // Optical frame (z forward, x right, y down) to base (x forward, z up).
-            camera_to_base: Pose3 {
-                translation: [0.2, 0.0, 0.4],
-                rotation: [0.5, -0.5, 0.5, -0.5],
-            },
-            base_in_world: Pose3::from_xyz_yaw(0.0, 0.0, 0.0, 0.0),
-        },
-        color: ColorImage::rgb8(w, h, vec![120; (w * h * 3) as usize]),
-        depth: DepthImage::millimetres(w, h, vec![1500; (w * h) as usize]),
-        labels: Some(LabelImage {
-            width: w,
-            height: h,
-            ids: vec![1; (w * h) as usize],
-            names: vec![InstanceLabel { id: 1, label: label.into() }],
-        }),
-        annotations: vec![],
-    }
+    let names = [InstanceLabel { id: 1, label: label.into() }];
+    node_support::frame_with_labels("go1", seq, 0.1 * seq as f64, Some(labels_all(1, &names)))
 }
 
 fn report(seq: u64, label: &str, anxiety: u8) -> HazardReport {

@@ -4,45 +4,13 @@
 
 use lac_edge::core::{EdgeConfig, EdgeCore};
 use lac_edge::perceive::LabelImageSegmenter;
-use lac_shared::{
-    CameraIntrinsics, CloudLink, ColorImage, DepthImage, FrameHeader, Hazard, HazardReport, Pose3,
-    RgbdFrame,
-};
+use lac_shared::{CloudLink, RgbdFrame};
+use node_support::{labels_all, report};
+
+mod node_support;
 
 fn frame(seq: u64, stamp: f64, with_labels: bool) -> RgbdFrame {
-    let (w, h) = (32u32, 24u32);
-    // Optical frame (z forward, x right, y down) to base (x forward, z up).
-    let camera_to_base = Pose3 { translation: [0.2, 0.0, 0.4], rotation: [0.5, -0.5, 0.5, -0.5] };
-    RgbdFrame {
-        header: FrameHeader {
-            robot_id: "go1".into(),
-            seq,
-            stamp,
-            intrinsics: CameraIntrinsics::from_hfov(w, h, 1.2),
-            camera_to_base,
-            base_in_world: Pose3::from_xyz_yaw(0.0, 0.0, 0.0, 0.0),
-        },
-        color: ColorImage::rgb8(w, h, vec![120; (w * h * 3) as usize]),
-        depth: DepthImage::millimetres(w, h, vec![1500; (w * h) as usize]),
-        labels: with_labels.then(|| lac_shared::LabelImage {
-            width: w,
-            height: h,
-            ids: vec![0; (w * h) as usize],
-            names: vec![],
-        }),
-        annotations: vec![],
-    }
-}
-
-fn report(seq: u64, label: &str) -> HazardReport {
-    HazardReport {
-        robot_id: "go1".into(),
-        keyframe_seq: seq,
-        stamp: 0.0,
-        hazards: vec![Hazard { label: label.into(), anxiety: 2, reasoning: "may open".into() }],
-        source: "test".into(),
-        ..Default::default()
-    }
+    node_support::frame_with_labels("go1", seq, stamp, with_labels.then(|| labels_all(0, &[])))
 }
 
 fn core(config: EdgeConfig) -> EdgeCore {

@@ -10,16 +10,30 @@ use lac_edge::core::{Clock, EdgeConfig, EdgeCore, ManualClock};
 use lac_edge::node::{Action, EdgeNode, Input, NodeConfig, Periods, StatusShare, Topic};
 use lac_edge::perceive::LabelImageSegmenter;
 use lac_shared::{
-    CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Hazard, HazardReport, LabelImage,
-    Limits, Pose3, RgbdFrame,
+    CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Hazard, HazardReport, InstanceLabel,
+    LabelImage, Limits, Pose3, RgbdFrame,
 };
 
 pub fn ms(n: u64) -> Duration {
     Duration::from_millis(n)
 }
 
+/// Width and height of the test frames.
+pub const FRAME_SIZE: (u32, u32) = (32, 24);
+
+/// A 32x24 frame of a wall 1.5 m ahead, at the origin, with an all-background label image.
 pub fn frame(robot_id: &str, seq: u64, stamp: f64) -> RgbdFrame {
-    let (w, h) = (32u32, 24u32);
+    frame_with_labels(robot_id, seq, stamp, Some(labels_all(0, &[])))
+}
+
+/// A 32x24 frame of a wall 1.5 m ahead, at the origin, carrying `labels`.
+pub fn frame_with_labels(
+    robot_id: &str,
+    seq: u64,
+    stamp: f64,
+    labels: Option<LabelImage>,
+) -> RgbdFrame {
+    let (w, h) = FRAME_SIZE;
     // Optical frame (z forward, x right, y down) to base (x forward, z up).
     let camera_to_base = Pose3 { translation: [0.2, 0.0, 0.4], rotation: [0.5, -0.5, 0.5, -0.5] };
     RgbdFrame {
@@ -33,14 +47,15 @@ pub fn frame(robot_id: &str, seq: u64, stamp: f64) -> RgbdFrame {
         },
         color: ColorImage::rgb8(w, h, vec![120; (w * h * 3) as usize]),
         depth: DepthImage::millimetres(w, h, vec![1500; (w * h) as usize]),
-        labels: Some(LabelImage {
-            width: w,
-            height: h,
-            ids: vec![0; (w * h) as usize],
-            names: vec![],
-        }),
+        labels,
         annotations: vec![],
     }
+}
+
+/// A label image of the test frame's size with every pixel the instance `id`.
+pub fn labels_all(id: u16, names: &[InstanceLabel]) -> LabelImage {
+    let (w, h) = FRAME_SIZE;
+    LabelImage { width: w, height: h, ids: vec![id; (w * h) as usize], names: names.to_vec() }
 }
 
 pub fn frame_bytes(robot_id: &str, seq: u64, stamp: f64) -> Vec<u8> {
