@@ -5,11 +5,14 @@
 
 pub mod backend;
 pub mod compose;
+pub mod knowledge;
 pub mod oracle;
+pub mod oracle_answer;
 pub mod parse;
 pub mod prompts;
 pub mod record;
 pub mod replay;
+pub mod stages;
 
 pub use backend::{BackendFailure, BoxFuture, ReasonError, Reasoner, SyncReasoner};
 pub use oracle::{KnowledgeTable, ModelledLatency, OracleSettings, SceneOracle};

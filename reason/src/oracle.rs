@@ -1,126 +1,24 @@
-//! The `scene-oracle` backend (simulation only): answers from the keyframe's simulator
-//! annotations and a hazard knowledge table (label/attribute/sign-text patterns ->
-//! anxiety and reasoning) in the report format of the VLM, reporting the VLM latency
-//! it is told to model instead of spending it.
+//! The `scene-oracle` backend (simulation only): reads the keyframe's simulator
+//! annotations with a hazard knowledge table, writes both VLM stages' answers as text and
+//! turns them into the report through the same parser as a real VLM, reporting the VLM
+//! latency it is told to model instead of spending it.
 
 use crate::backend::{BoxFuture, ReasonError, Reasoner, SyncReasoner, checked};
-use lac_shared::{Annotation, Hazard, HazardReport, KeyframeRequest, normalize_label};
+use crate::oracle_answer::{
+    AnswerStyle, Finding, SceneReading, description, evaluator_text, hazard_reasoning,
+    reasoner_text,
+};
+use crate::stages::{StageText, report_from_texts};
+use lac_shared::{Hazard, HazardReport, KeyframeRequest, normalize_label};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-const DEFAULT_TABLE: &str = include_str!("../data/hazard_knowledge.toml");
+pub use crate::knowledge::{HazardRule, KnowledgeTable, TableError, glob_match};
 
-/// One rule of the knowledge table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HazardRule {
-    /// Globs on the object's label.
-    pub labels: Vec<String>,
-    /// Required attributes: key -> glob on the value.
-    #[serde(default)]
-    pub attributes: BTreeMap<String, String>,
-    /// Globs of which one must match a sign text in view or the object's `text` attribute.
-    #[serde(default)]
-    pub texts: Vec<String>,
-    /// Reported hazard label; the object's label when absent.
-    #[serde(default)]
-    pub label: Option<String>,
-    pub anxiety: u8,
-    pub reasoning: String,
-}
-
-/// The hazard knowledge table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct KnowledgeTable {
-    #[serde(rename = "hazard", default)]
-    pub rules: Vec<HazardRule>,
-}
-
-/// A knowledge table that cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum TableError {
-    #[error("cannot read hazard knowledge table {path}: {source}")]
-    Read { path: PathBuf, source: std::io::Error },
-    #[error("hazard knowledge table is not valid TOML: {0}")]
-    Toml(String),
-    #[error("hazard knowledge rule {index}: {reason}")]
-    Rule { index: usize, reason: String },
-}
-
-impl KnowledgeTable {
-    /// The table shipped in `reason/data/hazard_knowledge.toml`.
-    pub fn builtin() -> Self {
-        // The shipped table is checked by a test; fall back to empty rather than panic.
-        Self::parse(DEFAULT_TABLE).unwrap_or(Self { rules: Vec::new() })
-    }
-
-    pub fn parse(text: &str) -> Result<Self, TableError> {
-        let table: Self = toml::from_str(text).map_err(|e| TableError::Toml(e.to_string()))?;
-        for (index, rule) in table.rules.iter().enumerate() {
-            let bad = |reason: &str| Err(TableError::Rule { index, reason: reason.into() });
-            if !(1..=3).contains(&rule.anxiety) {
-                return bad(&format!("anxiety {} is outside 1..3", rule.anxiety));
-            }
-            if rule.labels.is_empty() {
-                return bad("needs at least one label pattern");
-            }
-            if rule.label.as_ref().is_some_and(|l| l.trim().is_empty()) {
-                return bad("label is empty");
-            }
-        }
-        Ok(table)
-    }
-
-    pub fn load(path: &Path) -> Result<Self, TableError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| TableError::Read { path: path.into(), source })?;
-        Self::parse(&text)
-    }
-
-    /// The first rule matching an object, given the sign texts in view.
-    pub fn rule_for(&self, object: &Annotation, sign_texts: &[String]) -> Option<&HazardRule> {
-        self.rules.iter().find(|rule| {
-            rule.labels.iter().any(|p| glob_match(p, &object.label))
-                && rule.attributes.iter().all(|(key, pattern)| {
-                    object.attributes.get(key).is_some_and(|value| glob_match(pattern, value))
-                })
-                && (rule.texts.is_empty()
-                    || rule.texts.iter().any(|p| {
-                        sign_texts
-                            .iter()
-                            .chain(object.attributes.get("text"))
-                            .any(|t| glob_match(p, t))
-                    }))
-        })
-    }
-}
-
-/// Case-insensitive glob with `*` (any run of characters) and `?` (one character).
-pub fn glob_match(pattern: &str, text: &str) -> bool {
-    let p: Vec<char> = pattern.trim().to_lowercase().chars().collect();
-    let t: Vec<char> = text.trim().to_lowercase().chars().collect();
-    let (mut pi, mut ti) = (0, 0);
-    let mut star: Option<(usize, usize)> = None;
-    while ti < t.len() {
-        if pi < p.len() && (p[pi] == '?' || p[pi] == t[ti]) {
-            pi += 1;
-            ti += 1;
-        } else if pi < p.len() && p[pi] == '*' {
-            star = Some((pi, ti));
-            pi += 1;
-        } else if let Some((sp, st)) = star {
-            pi = sp + 1;
-            ti = st + 1;
-            star = Some((sp, st + 1));
-        } else {
-            return false;
-        }
-    }
-    p[pi..].iter().all(|&c| c == '*')
-}
+/// The `source` and model name of the oracle's reports.
+const SOURCE: &str = "scene-oracle";
 
 /// `[reasoning.scene_oracle]` settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -190,60 +88,103 @@ impl SceneOracle {
         }
     }
 
+    /// What the oracle reads in `keyframe`: objects in view, and per hazard label (merged
+    /// after normalisation, highest anxiety kept) its anxiety, reasoning and synonyms.
+    pub fn read_scene(&self, keyframe: &KeyframeRequest) -> SceneReading {
+        let mut reading = SceneReading::default();
+        for object in &keyframe.annotations {
+            let name = object.label.trim().to_string();
+            if name.is_empty() {
+                continue;
+            }
+            let key = normalize_label(&name);
+            if !reading.object_list.iter().any(|o| normalize_label(o) == key) {
+                reading.object_list.push(name.clone());
+            }
+            let Some(rule) = self.table.rule_for(object, &keyframe.sign_texts) else {
+                if !reading.harmless.iter().any(|o| normalize_label(o) == key) {
+                    reading.harmless.push(name);
+                }
+                continue;
+            };
+            let label = consistent_label(rule.label_for(object), &keyframe.previous_labels);
+            let key = normalize_label(&label);
+            match reading.hazards.iter_mut().find(|h| normalize_label(&h.label) == key) {
+                Some(known) => known.anxiety = known.anxiety.max(rule.anxiety),
+                None => reading.hazards.push(Finding {
+                    label,
+                    anxiety: rule.anxiety,
+                    reasoning: rule.reasoning.trim().to_string(),
+                    synonyms: rule.synonyms.clone(),
+                }),
+            }
+        }
+        reading.harmless.retain(|h| {
+            !reading.hazards.iter().any(|f| normalize_label(&f.label) == normalize_label(h))
+        });
+        reading
+    }
+
     /// The report for `keyframe`, stating `latency` as the stages' latency.
     pub fn reason_with_latency(
         &self,
         keyframe: &KeyframeRequest,
         latency: ModelledLatency,
     ) -> Result<HazardReport, ReasonError> {
-        let mut object_list: Vec<String> = Vec::new();
-        let mut hazards: Vec<Hazard> = Vec::new();
-        let mut reasoning: Vec<String> = Vec::new();
-        for object in &keyframe.annotations {
-            let name = object.label.trim().to_string();
-            if name.is_empty() {
-                continue;
-            }
-            if !object_list.contains(&name) {
-                object_list.push(name.clone());
-            }
-            let Some(rule) = self.table.rule_for(object, &keyframe.sign_texts) else { continue };
-            let label =
-                consistent_label(rule.label.as_deref().unwrap_or(&name), &keyframe.previous_labels);
-            match hazards.iter_mut().find(|h| h.label == label) {
-                Some(known) => known.anxiety = known.anxiety.max(rule.anxiety),
-                None => {
-                    reasoning.push(format!("{label}: {}", rule.reasoning));
-                    hazards.push(Hazard {
-                        label,
-                        anxiety: rule.anxiety,
-                        reasoning: rule.reasoning.clone(),
-                    });
-                }
-            }
-        }
-        let description = if object_list.is_empty() {
-            "No annotated objects are in view.".to_string()
-        } else {
-            format!("In view: {}.", object_list.join(", "))
+        self.answer(keyframe, &self.read_scene(keyframe), AnswerStyle::default(), latency)
+    }
+
+    /// The report a model reading `reading` would produce: both stages' answers are
+    /// written as text in `style` and go through the answer parser, score pairing and
+    /// report validation every text-answering backend uses ([`report_from_texts`]).
+    pub fn answer(
+        &self,
+        keyframe: &KeyframeRequest,
+        reading: &SceneReading,
+        style: AnswerStyle,
+        latency: ModelledLatency,
+    ) -> Result<HazardReport, ReasonError> {
+        let stage = |text: String, ms: f64| StageText {
+            text,
+            model: SOURCE.to_string(),
+            latency_ms: ms.max(0.0),
         };
-        let hazard_reasoning = if reasoning.is_empty() {
-            "Nothing in view is known to move, open or make the floor slippery.".to_string()
-        } else {
-            reasoning.join(" ")
-        };
+        report_from_texts(
+            keyframe,
+            SOURCE,
+            stage(reasoner_text(reading, style), latency.reasoner_ms),
+            |_| stage(evaluator_text(reading, style), latency.evaluator_ms),
+        )
+    }
+
+    /// The report built from the reading directly, without text: what the answer path
+    /// must reproduce (labels as the table names them, before normalisation).
+    pub fn direct_report(
+        &self,
+        keyframe: &KeyframeRequest,
+        latency: ModelledLatency,
+    ) -> Result<HazardReport, ReasonError> {
+        let reading = self.read_scene(keyframe);
         checked(HazardReport {
             robot_id: keyframe.robot_id.clone(),
             keyframe_seq: keyframe.seq,
             stamp: keyframe.stamp,
-            description,
-            object_list,
-            hazard_reasoning,
-            hazards,
-            source: "scene-oracle".into(),
+            description: description(&reading),
+            object_list: reading.object_list.clone(),
+            hazard_reasoning: hazard_reasoning(&reading),
+            hazards: reading
+                .hazards
+                .iter()
+                .map(|h| Hazard {
+                    label: h.label.clone(),
+                    anxiety: h.anxiety,
+                    reasoning: h.reasoning.clone(),
+                })
+                .collect(),
+            source: SOURCE.into(),
             models: BTreeMap::from([
-                ("reasoner".to_string(), "scene-oracle".to_string()),
-                ("evaluator".to_string(), "scene-oracle".to_string()),
+                ("reasoner".to_string(), SOURCE.to_string()),
+                ("evaluator".to_string(), SOURCE.to_string()),
             ]),
             latency_ms: BTreeMap::from([
                 ("reasoner".to_string(), latency.reasoner_ms.max(0.0)),
@@ -291,6 +232,8 @@ impl Reasoner for SceneOracle {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::oracle_answer::{EvaluatorShape, Wrapping};
+    use lac_shared::Annotation;
     use proptest::prelude::*;
 
     fn object(label: &str, attributes: &[(&str, &str)]) -> Annotation {
@@ -311,12 +254,6 @@ mod tests {
             annotations: objects,
             sign_texts: signs.iter().map(|s| s.to_string()).collect(),
         }
-    }
-
-    #[test]
-    fn the_builtin_table_parses() {
-        let table = KnowledgeTable::parse(DEFAULT_TABLE).unwrap();
-        assert!(table.rules.len() >= 10);
     }
 
     #[test]
@@ -360,8 +297,8 @@ mod tests {
         let report = oracle.reason_now(&kf).unwrap();
         let got: Vec<(&str, u8)> =
             report.hazards.iter().map(|h| (h.label.as_str(), h.anxiety)).collect();
-        // The previous keyframe spelled it "Closed Door": the label stays consistent.
-        assert_eq!(got, [("Closed Door", 2), ("chair with a seated person", 3), ("sign", 3)]);
+        // The previous keyframe spelled it "Closed Door": the same label, normalised.
+        assert_eq!(got, [("closed door", 2), ("chair with a seated person", 3), ("sign", 3)]);
         assert!(report.hazards[2].reasoning.contains("wet"));
         assert_eq!(
             report.latency_ms["reasoner"],
@@ -413,39 +350,65 @@ mod tests {
         assert!(report.hazard_reasoning.contains("Nothing"));
     }
 
-    #[test]
-    fn bad_tables_are_rejected() {
-        let bad = "[[hazard]]\nlabels=[\"x\"]\nanxiety=4\nreasoning=\"r\"\n";
-        assert!(matches!(KnowledgeTable::parse(bad), Err(TableError::Rule { index: 0, .. })));
-        assert!(matches!(KnowledgeTable::parse("[[hazard]]\nlabels=1"), Err(TableError::Toml(_))));
-        let unknown = "[[hazard]]\nlabels=[\"x\"]\nanxiety=1\nreasoning=\"r\"\nlabl=\"y\"\n";
-        assert!(KnowledgeTable::parse(unknown).is_err());
+    /// Labels as the answer parser leaves them.
+    fn normalized(report: &HazardReport) -> Vec<(String, u8, String)> {
+        report
+            .hazards
+            .iter()
+            .map(|h| (normalize_label(&h.label), h.anxiety, h.reasoning.trim().to_string()))
+            .collect()
     }
 
-    /// Reference glob: recursive definition.
-    fn glob_reference(p: &[char], t: &[char]) -> bool {
-        match (p.first(), t.first()) {
-            (None, None) => true,
-            (Some('*'), _) => {
-                glob_reference(&p[1..], t) || (!t.is_empty() && glob_reference(p, &t[1..]))
-            }
-            (Some('?'), Some(_)) => glob_reference(&p[1..], &t[1..]),
-            (Some(a), Some(b)) => a == b && glob_reference(&p[1..], &t[1..]),
-            _ => false,
-        }
+    fn annotation_strategy() -> impl Strategy<Value = Annotation> {
+        let words = prop::sample::select(vec![
+            "door", "closed", "chair", "sign", "danger", "wet", "floor", "person", "desk", "cart",
+            "plant", "Door", "with", "a", "seated", "box", "stack", "spill",
+        ]);
+        let label = prop::collection::vec(words, 1..4).prop_map(|w| w.join(" "));
+        let attribute = prop::sample::select(vec![
+            ("state", "closed"),
+            ("state", "open"),
+            ("state", "ajar"),
+            ("occupied", "true"),
+            ("occupied", "false"),
+            ("slippery", "true"),
+            ("text", "DANGER"),
+            ("text", "WET FLOOR"),
+            ("material", "wood"),
+        ]);
+        (label, prop::collection::vec(attribute, 0..3)).prop_map(|(label, attributes)| Annotation {
+            instance_id: 1,
+            label,
+            attributes: attributes
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect(),
+        })
     }
 
     proptest! {
         #[test]
-        fn glob_agrees_with_the_recursive_definition(p in "[ab*?]{0,7}", t in "[ab]{0,8}") {
-            let pc: Vec<char> = p.chars().collect();
-            let tc: Vec<char> = t.chars().collect();
-            prop_assert_eq!(glob_match(&p, &t), glob_reference(&pc, &tc));
-        }
-
-        #[test]
-        fn table_parser_never_panics(text in "(?s).{0,200}") {
-            let _ = KnowledgeTable::parse(&text);
+        fn the_answer_text_parses_into_the_direct_report(
+            objects in prop::collection::vec(annotation_strategy(), 0..8),
+            signs in prop::collection::vec(prop::sample::select(vec!["DANGER", "WET FLOOR", "EXIT"]), 0..2),
+            previous in prop::collection::vec(prop::sample::select(vec!["Closed Door", "SIGN", "chair"]), 0..2),
+            wrapping in prop::sample::select(vec![Wrapping::Plain, Wrapping::Fenced, Wrapping::Prose]),
+            evaluator in prop::sample::select(EvaluatorShape::ALL.to_vec()),
+        ) {
+            let oracle = SceneOracle::new(KnowledgeTable::builtin(), OracleSettings::default());
+            let mut kf = keyframe(objects, &[]);
+            kf.sign_texts = signs.iter().map(|s| s.to_string()).collect();
+            kf.previous_labels = previous.iter().map(|s| s.to_string()).collect();
+            let latency = ModelledLatency { reasoner_ms: 10.0, evaluator_ms: 5.0 };
+            let direct = oracle.direct_report(&kf, latency).unwrap();
+            let reading = oracle.read_scene(&kf);
+            let style = AnswerStyle { wrapping, evaluator };
+            let parsed = oracle.answer(&kf, &reading, style, latency).unwrap();
+            prop_assert_eq!(normalized(&parsed), normalized(&direct));
+            let objects: Vec<String> = direct.object_list.iter().map(|l| normalize_label(l)).collect();
+            prop_assert_eq!(&parsed.object_list, &objects);
+            prop_assert_eq!(&parsed.hazard_reasoning, &direct.hazard_reasoning);
+            prop_assert_eq!(parsed.latency_ms["reasoner"], 10.0);
         }
     }
 }

@@ -4,7 +4,7 @@
 
 pub mod openai;
 
-pub use lac_reason::{backend, compose, oracle, parse, prompts, replay};
+pub use lac_reason::{backend, compose, oracle, parse, prompts, replay, stages};
 
 pub use lac_reason::{BackendFailure, BoxFuture, ReasonError, Reasoner, SyncReasoner};
 pub use lac_reason::{KnowledgeTable, ModelledLatency, OracleSettings, SceneOracle};

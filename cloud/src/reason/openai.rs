@@ -4,16 +4,16 @@
 //! with one re-ask carrying the parse error when an answer is unusable.
 
 use crate::metrics::Metrics;
-use crate::reason::backend::{BackendFailure, BoxFuture, ReasonError, Reasoner, checked};
+use crate::reason::backend::{BackendFailure, BoxFuture, ReasonError, Reasoner};
 use crate::reason::compose::side_by_side;
-use crate::reason::parse::{
-    Evaluation, ParseError, ReasonerAnswer, pair_scores, parse_evaluator, parse_reasoner,
-};
+use crate::reason::parse::{Evaluation, ParseError, ReasonerAnswer, parse_reasoner};
 use crate::reason::prompts::{PromptFiles, Prompts, evaluator_schema, reasoner_schema};
+use crate::reason::stages::{
+    EVALUATOR, REASONER, StageOutcome, needs_evaluator, read_evaluator, report_from_stages,
+};
 use crate::vlm::{ChatRequest, ResponseFormatMode, Role, VlmClient};
-use lac_shared::{Hazard, HazardReport, KeyframeRequest};
+use lac_shared::{HazardReport, KeyframeRequest};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -186,15 +186,11 @@ impl OpenAiReasoner {
         request.schema = reasoner_schema();
         let started = Instant::now();
         let (answer, reasoner_model): (ReasonerAnswer, String) =
-            self.ask("reasoner", request, parse_reasoner).await?;
+            self.ask(REASONER, request, parse_reasoner).await?;
         let reasoner_time = started.elapsed();
-        self.metrics.stage("reasoner", reasoner_time);
-
-        let mut models = BTreeMap::from([("reasoner".to_string(), reasoner_model)]);
-        let mut latency =
-            BTreeMap::from([("reasoner".to_string(), reasoner_time.as_secs_f64() * 1e3)]);
-        let mut hazards = Vec::new();
-        if !answer.hazardous_objects.is_empty() {
+        self.metrics.stage(REASONER, reasoner_time);
+        let mut evaluation = None;
+        if needs_evaluator(&answer) {
             let (evaluator_image, side) = self.evaluator_image(keyframe, image)?;
             let mut request = self.request(
                 &self.settings.evaluator,
@@ -210,30 +206,22 @@ impl OpenAiReasoner {
             request.schema = evaluator_schema();
             let started = Instant::now();
             let hazardous = answer.hazardous_objects.clone();
-            let (scores, evaluator_model): (Vec<Evaluation>, String) = self
-                .ask("evaluator", request, |text| pair_scores(&hazardous, &parse_evaluator(text)?))
-                .await?;
+            let (scores, evaluator_model): (Vec<Evaluation>, String) =
+                self.ask(EVALUATOR, request, |text| read_evaluator(&hazardous, text)).await?;
             let evaluator_time = started.elapsed();
-            self.metrics.stage("evaluator", evaluator_time);
-            models.insert("evaluator".into(), evaluator_model);
-            latency.insert("evaluator".into(), evaluator_time.as_secs_f64() * 1e3);
-            hazards = scores
-                .into_iter()
-                .map(|e| Hazard { label: e.label, anxiety: e.anxiety, reasoning: e.reasoning })
-                .collect();
+            self.metrics.stage(EVALUATOR, evaluator_time);
+            evaluation = Some(StageOutcome {
+                value: scores,
+                model: evaluator_model,
+                latency_ms: evaluator_time.as_secs_f64() * 1e3,
+            });
         }
-        checked(HazardReport {
-            robot_id: keyframe.robot_id.clone(),
-            keyframe_seq: keyframe.seq,
-            stamp: keyframe.stamp,
-            description: answer.description,
-            object_list: answer.object_list,
-            hazard_reasoning: answer.hazard_reasoning,
-            hazards,
-            source: self.source().into(),
-            models,
-            latency_ms: latency,
-        })
+        let reasoner = StageOutcome {
+            value: answer,
+            model: reasoner_model,
+            latency_ms: reasoner_time.as_secs_f64() * 1e3,
+        };
+        report_from_stages(keyframe, self.source(), reasoner, evaluation)
     }
 
     /// The evaluator's image (data URL) and whether it is side by side.
