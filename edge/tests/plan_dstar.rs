@@ -1,6 +1,7 @@
 //! D* Lite against an independent Dijkstra written here from the graph's definition, on
-//! random grids under random cost changes and start moves, plus fixed cases with costs
-//! worked out by hand.
+//! random grids under random cost changes, start moves and window shifts (with the repair,
+//! the fresh-search rule and the restart after the goal leaves the window), plus fixed
+//! cases with costs worked out by hand.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -208,6 +209,9 @@ enum Op {
     MoveAlongPath(usize),
     /// Moves the start to a random cell.
     Jump(f64),
+    /// Shifts the window by `(dx, dy)` cells as fractions of its size in (-1, 1); entering
+    /// cells take values drawn from the seed.
+    Shift(f64, f64, u64),
 }
 
 fn op_strategy() -> impl Strategy<Value = (Op, bool)> {
@@ -219,6 +223,7 @@ fn op_strategy() -> impl Strategy<Value = (Op, bool)> {
         1 => (unit.clone(), 0usize..5).prop_map(|(f, r)| Op::Clear(f, r)),
         3 => (1usize..6).prop_map(Op::MoveAlongPath),
         1 => unit.prop_map(Op::Jump),
+        2 => (-0.6f64..0.6, -0.6f64..0.6, any::<u64>()).prop_map(|(x, y, seed)| Op::Shift(x, y, seed)),
     ];
     (op, prop::bool::weighted(0.7))
 }
@@ -231,6 +236,8 @@ struct Scenario {
     start: f64,
     goal: f64,
     config: PlannerConfig,
+    /// The planner's fresh-search fraction: 0 always repairs, infinity always restarts.
+    fresh: f64,
     ops: Vec<(Op, bool)>,
 }
 
@@ -260,16 +267,18 @@ fn scenario_strategy() -> impl Strategy<Value = Scenario> {
                 0.0f64..1.0,
                 0.0f64..1.0,
                 config.clone(),
+                prop::sample::select(vec![0.0, 0.5, f64::INFINITY]),
                 prop::collection::vec(op_strategy(), 1..14),
             )
         })
-        .prop_map(|(width, height, cells, start, goal, config, ops)| Scenario {
+        .prop_map(|(width, height, cells, start, goal, config, fresh, ops)| Scenario {
             width,
             height,
             cells,
             start,
             goal,
             config,
+            fresh,
             ops,
         })
 }
@@ -287,9 +296,15 @@ fn run_scenario(s: &Scenario) {
         (i % w, i / w)
     };
     let (start, goal) = (cell(s.start), cell(s.goal));
+    // Window shifts the planner followed since it was built (for its geometry's origin).
+    let mut shift_total = (0i64, 0i64);
     let mut reference = Reference::new(w, h, 0.05, &s.cells, &s.config);
-    let mut planner =
-        DStarLite::new(geometry, &s.cells, start, goal, s.config).expect("valid input");
+    let new_planner = |cells: &[f32], start, goal| {
+        let mut p = DStarLite::new(geometry, cells, start, goal, s.config).expect("valid input");
+        p.set_fresh_fraction(s.fresh);
+        p
+    };
+    let mut planner = new_planner(&s.cells, start, goal);
     let mut path = check_against_reference(&mut planner, &reference);
     for (op, check) in &s.ops {
         let mut changes: Vec<(usize, f32)> = Vec::new();
@@ -321,6 +336,49 @@ fn run_scenario(s: &Scenario) {
                 planner.move_start(next).expect("in grid");
             }
             Op::Jump(f) => planner.move_start(cell(*f)).expect("in grid"),
+            Op::Shift(fx, fy, seed) => {
+                let (dx, dy) = ((fx * w as f64) as i64, (fy * h as f64) as i64);
+                let shifted = shifted_grid(&reference.costs, w, h, (dx, dy), *seed);
+                let inside = |(x, y): (usize, usize)| {
+                    let (nx, ny) = (x as i64 - dx, y as i64 - dy);
+                    (nx >= 0 && ny >= 0 && nx < w as i64 && ny < h as i64)
+                        .then_some((nx as usize, ny as usize))
+                };
+                let (old_start, old_goal) = (planner.start(), planner.goal());
+                match (planner.shift_window((dx, dy), &shifted), inside(old_goal)) {
+                    (Ok(_), Some(new_goal)) => {
+                        assert_eq!(planner.goal(), new_goal, "the goal keeps its world cell");
+                        let clamp = |v: usize, d: i64, n: usize| {
+                            (v as i64 - d).clamp(0, n as i64 - 1) as usize
+                        };
+                        let expected_start = (clamp(old_start.0, dx, w), clamp(old_start.1, dy, h));
+                        assert_eq!(planner.start(), expected_start, "start moves or is clamped");
+                        let origin = planner.geometry().cell_center(0, 0);
+                        let expected = geometry.cell_center(0, 0);
+                        let (ex, ey) = (
+                            expected.0 + (dx as f64 + shift_total.0 as f64) * 0.05,
+                            expected.1 + (dy as f64 + shift_total.1 as f64) * 0.05,
+                        );
+                        assert!((origin.0 - ex).abs() < 1e-9 && (origin.1 - ey).abs() < 1e-9);
+                        shift_total = (shift_total.0 + dx, shift_total.1 + dy);
+                    }
+                    (Err(PlanError::GoalLeftWindow { .. }), None) => {
+                        // The fallback: a new planner on the shifted grid, goal clamped in.
+                        assert_eq!(planner.goal(), old_goal, "a refused shift changes nothing");
+                        let clamp = |v: usize, d: i64, n: usize| {
+                            (v as i64 - d).clamp(0, n as i64 - 1) as usize
+                        };
+                        let start = (clamp(old_start.0, dx, w), clamp(old_start.1, dy, h));
+                        let goal = (clamp(old_goal.0, dx, w), clamp(old_goal.1, dy, h));
+                        planner = new_planner(&shifted, start, goal);
+                        shift_total = (0, 0);
+                    }
+                    (result, goal) => {
+                        panic!("shift by ({dx}, {dy}): {result:?} with the goal now at {goal:?}")
+                    }
+                }
+                reference.costs = shifted;
+            }
         }
         if !changes.is_empty() {
             planner.update_costs(&changes).expect("valid changes");
@@ -333,6 +391,31 @@ fn run_scenario(s: &Scenario) {
         }
     }
     check_against_reference(&mut planner, &reference);
+}
+
+/// The grid after a shift of `(dx, dy)`: new `(x, y)` holds old `(x + dx, y + dy)`, and cells
+/// from outside get values from a small generator seeded with `seed`.
+fn shifted_grid(costs: &[f32], w: usize, h: usize, (dx, dy): (i64, i64), seed: u64) -> Vec<f32> {
+    let mut state = seed | 1;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let mut out = Vec::with_capacity(w * h);
+    for y in 0..h as i64 {
+        for x in 0..w as i64 {
+            let (ox, oy) = (x + dx, y + dy);
+            if ox >= 0 && oy >= 0 && ox < w as i64 && oy < h as i64 {
+                out.push(costs[(oy * w as i64 + ox) as usize]);
+            } else {
+                let (u, c) = (next(), next());
+                out.push(cell_value(u, c, 0.2));
+            }
+        }
+    }
+    out
 }
 
 proptest! {
@@ -631,4 +714,91 @@ fn path_cost_helper_agrees_with_reported_cost() {
     assert_eq!(path_cost(p.graph(), &[(0, 0), (2, 0)]), None, "non-adjacent steps are rejected");
     let world = p.path_world().unwrap();
     assert!((world[0].0 - 0.15).abs() < 1e-12 && (world[0].1 - 0.25).abs() < 1e-12);
+}
+
+/// A 120x120 grid with walls and a hazard band, the goal near one corner.
+fn rooms() -> (GridGeometry, Vec<f32>) {
+    let (w, h) = (120usize, 120usize);
+    let mut costs = vec![0.0f32; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            if (x == 40 && y % 30 > 5) || (y == 70 && x % 25 > 4) {
+                costs[y * w + x] = 1.0;
+            } else if (50..60).contains(&x) {
+                costs[y * w + x] = 0.4;
+            }
+        }
+    }
+    (GridGeometry::new(w, h, 0.05, 0.0, 0.0), costs)
+}
+
+#[test]
+fn a_carried_search_after_a_shift_matches_dijkstra_and_repairs_less_than_a_fresh_one() {
+    let (g, costs) = rooms();
+    let config = PlannerConfig::default();
+    let mut p = DStarLite::new(g, &costs, (100, 100), (15, 10), config).unwrap();
+    p.compute();
+    let shifted = shifted_grid(&costs, 120, 120, (8, 5), 3);
+    p.shift_window((8, 5), &shifted).unwrap();
+    assert_eq!((p.start(), p.goal()), ((92, 95), (7, 5)));
+    let carried = p.compute();
+    let reference = Reference::new(120, 120, 0.05, &shifted, &config);
+    check_against_reference(&mut p, &reference);
+    let mut fresh = DStarLite::new(g, &shifted, (92, 95), (7, 5), config).unwrap();
+    let fresh_outcome = fresh.compute();
+    assert_close(carried.cost().unwrap(), fresh_outcome.cost().unwrap(), "carried vs fresh");
+    assert!(
+        carried.expanded() * 4 < fresh_outcome.expanded(),
+        "carried {} vs fresh {} expansions",
+        carried.expanded(),
+        fresh_outcome.expanded()
+    );
+}
+
+#[test]
+fn a_shift_that_loses_the_goal_is_refused_and_changes_nothing() {
+    let (g, costs) = rooms();
+    let mut p = DStarLite::new(g, &costs, (100, 100), (15, 10), PlannerConfig::default()).unwrap();
+    let before = p.compute();
+    let shifted = shifted_grid(&costs, 120, 120, (20, 0), 3);
+    assert!(matches!(
+        p.shift_window((20, 0), &shifted),
+        Err(PlanError::GoalLeftWindow { dx: 20, dy: 0, .. })
+    ));
+    assert!(matches!(p.shift_window((1, 0), &shifted[1..]), Err(PlanError::CostsLength { .. })));
+    let mut bad = shifted.clone();
+    bad[7] = 2.0;
+    assert!(matches!(p.shift_window((1, 0), &bad), Err(PlanError::InvalidCost { index: 7, .. })));
+    assert_eq!((p.start(), p.goal()), ((100, 100), (15, 10)));
+    assert_eq!(p.compute().cost(), before.cost());
+    assert_eq!(p.geometry().origin_x, 0.0);
+}
+
+#[test]
+fn a_rise_near_the_goal_searches_afresh_exactly_like_a_new_planner() {
+    let (g, mut costs) = rooms();
+    let config = PlannerConfig::default();
+    let (start, goal) = ((100, 100), (15, 10));
+    let mut always = DStarLite::new(g, &costs, start, goal, config).unwrap();
+    let mut never = always.clone();
+    always.set_fresh_fraction(f64::INFINITY);
+    never.set_fresh_fraction(0.0);
+    always.compute();
+    never.compute();
+    // Block the route two cells from the goal.
+    let path = never.path().unwrap();
+    let (bx, by) = path[path.len() - 3];
+    costs[by * 120 + bx] = 1.0;
+    for p in [&mut always, &mut never] {
+        p.update_costs(&[(by * 120 + bx, 1.0)]).unwrap();
+    }
+    let mut fresh = DStarLite::new(g, &costs, start, goal, config).unwrap();
+    let expected = fresh.compute();
+    let restarted = always.compute();
+    assert_eq!(restarted, expected, "a fresh search in place is the same search");
+    assert_eq!(always.path(), fresh.path());
+    let repaired = never.compute();
+    assert_close(repaired.cost().unwrap(), expected.cost().unwrap(), "repair vs fresh");
+    let reference = Reference::new(120, 120, 0.05, &costs, &config);
+    check_against_reference(&mut never, &reference);
 }

@@ -4,9 +4,10 @@
 //!
 //! The search is rooted at the goal, so a cost rise at a cell whose distance to the goal
 //! is a small fraction of the start's invalidates most of the tree: every cell behind it
-//! is raised and expanded twice. When the nearest raised cell lies below
-//! [`DEFAULT_FRESH_FRACTION`] of the start's distance, `compute` searches afresh in place
-//! (same allocations) instead; `lac-bench plan` measures both sides of that rule.
+//! is raised and expanded twice. When a raised cell within the repair's reach (its key
+//! below the start's) lies below [`DEFAULT_FRESH_FRACTION`] of the start's distance,
+//! `compute` searches afresh in place (same allocations) instead; `lac-bench plan`
+//! measures both sides of that rule.
 
 use serde::Serialize;
 
@@ -75,8 +76,8 @@ pub struct DStarLite {
     pub(super) outcome: Option<PlanOutcome>,
     marks: Vec<u32>,
     epoch: u32,
-    /// Smallest `min(g, rhs)` of a cell whose cost rose since the last `compute` started.
-    goal_side_rise: f64,
+    /// Cells whose cost rose since the last `compute` started, with their `min(g, rhs)`.
+    pub(super) rises: Vec<(u32, f64)>,
     fresh_fraction: f64,
 }
 
@@ -111,7 +112,7 @@ impl DStarLite {
             outcome: None,
             marks: vec![0; n],
             epoch: 0,
-            goal_side_rise: INF,
+            rises: Vec::new(),
             fresh_fraction: DEFAULT_FRESH_FRACTION,
         };
         planner.reset_search();
@@ -257,16 +258,11 @@ impl DStarLite {
         if start != goal && !(self.graph.is_passable(start) && self.graph.is_passable(goal)) {
             return self.finish(PlanOutcome::NoPath { expanded: 0 });
         }
-        let start_distance = self.g[start].min(self.rhs[start]);
-        if self.goal_side_rise < self.fresh_fraction * start_distance {
-            tracing::debug!(
-                rise = self.goal_side_rise,
-                start = start_distance,
-                "cost rise near the goal: searching afresh"
-            );
+        if self.rise_near_goal() {
+            tracing::debug!("cost rise near the goal: searching afresh");
             self.reset_search();
         }
-        self.goal_side_rise = INF;
+        self.rises.clear();
         self.sync_key_modifier();
         let budget = self.max_expansions.unwrap_or(usize::MAX);
         let mut expanded = 0usize;
@@ -372,13 +368,26 @@ impl DStarLite {
         self.g.fill(INF);
         self.rhs.fill(INF);
         self.queue.clear();
-        self.goal_side_rise = INF;
+        self.rises.clear();
         self.km = 0.0;
         self.last_start = self.start;
         self.rhs[self.goal] = 0.0;
         let key = Key(self.graph.heuristic(self.start, self.goal), 0.0);
         self.queue.push_or_update(self.goal, key);
         self.outcome = None;
+    }
+
+    /// The fresh-search rule: some cell whose cost rose lies within the repair's reach
+    /// (`g + h < g(start)`, so its key is below the start's) and closer to the goal than
+    /// the fresh fraction of the start's distance.
+    fn rise_near_goal(&self) -> bool {
+        let start_distance = self.g[self.start].min(self.rhs[self.start]);
+        let limit = self.fresh_fraction * start_distance;
+        self.rises.iter().any(|&(index, reach)| {
+            let (x, y) = self.graph.cell_of(index as usize);
+            let h = self.graph.octile(x.abs_diff(self.start_xy.0), y.abs_diff(self.start_xy.1));
+            reach < limit && reach + h < start_distance
+        })
     }
 
     #[inline]
@@ -455,9 +464,9 @@ impl DStarLite {
         let old_edges: Vec<[(u32, f64); 8]> =
             affected.iter().map(|&u| self.graph.edges(u)).collect();
         for &(index, value) in changes {
-            if value > self.graph.effective(index) {
-                let reach = self.g[index].min(self.rhs[index]);
-                self.goal_side_rise = self.goal_side_rise.min(reach);
+            let reach = self.g[index].min(self.rhs[index]);
+            if value > self.graph.effective(index) && reach.is_finite() {
+                self.rises.push((index as u32, reach));
             }
             self.graph.set_effective(index, value);
         }

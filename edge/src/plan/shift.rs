@@ -69,7 +69,11 @@ impl DStarLite {
             })
             .map(|i| (i, f32::INFINITY))
             .collect();
+        // Removals at the window's edge are not rises on the route: the fresh-search rule
+        // ignores them.
+        let rises = self.rises.len();
         self.apply_effective(&leaving);
+        self.rises.truncate(rises);
 
         translate_grid(&mut self.g, w, h, dx, dy, f64::INFINITY);
         translate_grid(&mut self.rhs, w, h, dx, dy, f64::INFINITY);
