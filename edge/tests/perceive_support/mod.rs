@@ -135,3 +135,45 @@ pub fn iou_with_rect(mask: &[u8], width: usize, rect: (usize, usize, usize, usiz
     let rect_area = (x1 - x0 + 1) * (y1 - y0 + 1);
     inter as f64 / (area + rect_area - inter) as f64
 }
+
+/// Fonts to render signs in: Pillow's built-in font and the DejaVu faces present on the
+/// machine (name, `--font` value).
+pub fn sign_fonts() -> Vec<(String, String)> {
+    let mut fonts = vec![("pillow default".to_string(), "default".to_string())];
+    let dir = Path::new("/usr/share/fonts/truetype/dejavu");
+    for face in [
+        "DejaVuSans.ttf",
+        "DejaVuSans-Bold.ttf",
+        "DejaVuSerif.ttf",
+        "DejaVuSansMono.ttf",
+        "DejaVuSansCondensed-Bold.ttf",
+    ] {
+        let path = dir.join(face);
+        if path.is_file() {
+            fonts.push((face.trim_end_matches(".ttf").to_string(), path.display().to_string()));
+        }
+    }
+    fonts
+}
+
+/// Renders many signs in one Python run (render_sign.py --batch): each spec is an object
+/// of render_sign.py's options with `out` set to a file name under the test's temporary
+/// directory; returns the image paths in order.
+pub fn render_batch(python: &Path, name: &str, specs: &[serde_json::Value]) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    std::fs::create_dir_all(&dir).expect("render directory");
+    let specs: Vec<serde_json::Value> = specs
+        .iter()
+        .map(|s| {
+            let mut s = s.clone();
+            let file = s["out"].as_str().expect("spec names its out file").to_string();
+            s["out"] = dir.join(file).display().to_string().into();
+            s
+        })
+        .collect();
+    let list = dir.join("specs.json");
+    std::fs::write(&list, serde_json::to_vec(&specs).unwrap()).unwrap();
+    let script = scripts().join("render_sign.py");
+    run(python, &[script.to_str().unwrap(), "--batch", list.to_str().unwrap()]);
+    specs.iter().map(|s| PathBuf::from(s["out"].as_str().unwrap())).collect()
+}
