@@ -81,3 +81,34 @@ fn segment_prints_the_sign_it_read() {
     let written = image::open(&mask).unwrap().to_luma8();
     assert_eq!(written.pixels().filter(|p| p.0[0] > 0).count() as u64, area);
 }
+
+/// Plainly rendered signs whose words the models merge ("DANGERKEEPOUT",
+/// "CAUTION WETFLOOR" at this size) are hazards, labelled with their phrases.
+#[test]
+fn segment_finds_signs_whose_words_ocr_merges() {
+    let Some(python) = support::environment("segment_finds_signs_whose_words_ocr_merges") else {
+        return;
+    };
+    let models = support::ppocr_models(&python);
+    for (name, lines, label) in [
+        ("cli-danger-keep-out.png", "DANGER KEEP OUT", "danger keep out sign"),
+        ("cli-caution-wet-floor.png", "CAUTION|WET FLOOR", "caution wet floor sign"),
+    ] {
+        let (png, _) =
+            support::render(&python, name, &["--lines", lines, "--at", "40,180", "--size", "28"]);
+        let out = lac_edge()
+            .args(["segment", "--backend", "text-signs", "--json", "--threads", "1", "--image"])
+            .arg(&png)
+            .arg("--models")
+            .arg(&models)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let hazards = report["hazards"].as_array().unwrap();
+        assert_eq!(hazards.len(), 1, "{lines}: {report}");
+        assert_eq!(hazards[0]["label"], label, "{report}");
+        let read = hazards[0]["text"].as_str().unwrap().replace(' ', "");
+        assert_eq!(read, lines.replace(['|', ' '], ""), "{report}");
+    }
+}
