@@ -1,6 +1,7 @@
 //! The shipped scenarios do what the paper needs (a straight-line driver collides with the
 //! door and the chair after their events, in both directions; some detour is free; the
-//! hazards are in view from the start), and bad scenario files give errors that name the
+//! events fire on detours at any distance from the line; the hazards are in view from the
+//! start), and bad scenario files give errors that name the
 //! field (checked on a fixture copy, so that tuning the shipped files does not matter).
 
 use lac_sim::collision::first_contact;
@@ -119,6 +120,19 @@ fn assert_dynamic_hazard(name: &str, hazard: &str) {
         // A robot that keeps its distance can pass.
         let y = free_detour(&s, route);
         assert!(y.is_some(), "{name} {}: no detour avoids the hazard", route.name);
+        // Whichever way across the room a run gets through, the event fired on it.
+        let (lo, hi) = s.world.bounds();
+        let mut reached = 0;
+        for i in 1..40 {
+            let y = lo.y + (hi.y - lo.y) * i as f64 / 40.0;
+            let mut w = s.world.clone();
+            let hit = drive_path(&mut w, &detour(route, y), SPEED, radius, height);
+            if hit.is_none() {
+                reached += 1;
+                assert!(!w.fired_events().is_empty(), "{name} {}: no event at y = {y}", route.name);
+            }
+        }
+        assert!(reached >= 2, "{name} {}: only {reached} detours get through", route.name);
     }
 }
 

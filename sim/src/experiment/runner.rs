@@ -1,6 +1,7 @@
 //! One simulated run: the world, the robot, the camera and the edge core in one loop on
 //! a virtual clock, with the reasoner's latency modelled in simulated time. The outcome
-//! (success, collision, timing, clearances) comes from the simulation alone.
+//! (success, collision, hazard zone entered, timing, events and clearances) comes from
+//! the simulation alone.
 
 use std::collections::BTreeMap;
 
@@ -18,7 +19,10 @@ use crate::collision::{clearance_to, is_obstacle};
 use crate::geom::PlanarPose;
 use crate::render::{CameraConfig, DEFAULT_CAMERA_RATE_HZ, Renderer};
 use crate::scenario::Scenario;
-use crate::stepper::{CollisionInfo, DEFAULT_PHYSICS_DT_S, StepperSettings, WorldStepper};
+use crate::stepper::{
+    CollisionInfo, DEFAULT_PHYSICS_DT_S, EventRecord, HazardZoneEntry, StepperSettings,
+    WorldStepper,
+};
 
 /// Settings shared by every run of an experiment.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -73,13 +77,19 @@ pub struct RunResult {
     pub seed: u64,
     pub success: bool,
     pub collision: Option<CollisionInfo>,
+    /// The hazard zone the robot entered after being warned (a failure, like a collision).
+    pub entered_hazard_zone: Option<HazardZoneEntry>,
     pub timed_out: bool,
     pub time_s: f64,
     pub path_length_m: f64,
     /// Smallest footprint clearance to each hazard object (objects that events move).
     pub min_clearance_m: BTreeMap<String, f64>,
     pub hazard_encounters: usize,
+    /// (name, time) of every fired event, in firing order.
     pub events: Vec<(String, f64)>,
+    /// Every fired event with where the robot was and its clearances to what the event
+    /// changed: at the firing, after it and over the whole run.
+    pub fired_events: Vec<EventRecord>,
     pub keyframes: u64,
     pub reports: u64,
     /// Experience Gaussians this run added (learning methods).
@@ -225,6 +235,7 @@ pub fn run_once(
                 }
             }
             let rendered = renderer.render_robot(stepper.world(), stepper.robot(), seq);
+            stepper.note_camera_view(&rendered);
             let mut frame = rendered.to_rgbd(&edge.robot_id);
             frame.header.stamp = t;
             seq += 1;
@@ -279,6 +290,23 @@ pub fn run_once(
             }
             break;
         }
+        if let Some(entry) = &step.entered_zone {
+            // Learning methods learn from a slip as from a collision.
+            if spec.method.learns_from_events()
+                && let Some(zone) = world.find(&entry.object)
+            {
+                let g = event_gaussians(
+                    world,
+                    zone,
+                    pos,
+                    config.e2map.collision_emotion,
+                    &config.e2map,
+                );
+                added += g.len();
+                experience.extend(g);
+            }
+            break;
+        }
         if spec.method.learns_from_events() {
             for (i, o) in world.objects().iter().enumerate() {
                 if is_obstacle(o, scenario.robot.height)
@@ -319,20 +347,24 @@ pub fn run_once(
         min_clearance.values().filter(|&&c| c < config.encounter_clearance_m).count();
     let counters = core.counters();
     let collision = stepper.collisions().first().cloned();
+    let entered_hazard_zone = stepper.zone_entry().cloned();
+    let failed = collision.is_some() || entered_hazard_zone.is_some();
     Ok(RunResult {
         scenario: scenario.name.clone(),
         route: route.name.clone(),
         method: spec.method,
         run: spec.run,
         seed: spec.seed,
-        success: success && collision.is_none(),
-        timed_out: !success && collision.is_none(),
+        success: success && !failed,
+        timed_out: !success && !failed,
         collision,
+        entered_hazard_zone,
         time_s: stepper.time(),
         path_length_m: path_length,
         min_clearance_m: min_clearance,
         hazard_encounters,
         events: stepper.world().fired_events().iter().map(|e| (e.name.clone(), e.time)).collect(),
+        fired_events: stepper.event_records().cloned().collect(),
         keyframes: counters.get("keyframes_sent").copied().unwrap_or(0),
         reports,
         experience_added: added,

@@ -2,10 +2,10 @@
 //! configuration. Every rejection names the offending field.
 
 use super::file::{
-    ActionFile, EventFile, ObjectFile, RouteFile, ScenarioFile, ShapeFile, SignFile, TriggerFile,
-    WallFile,
+    ActionFile, EventFile, HazardZoneFile, ObjectFile, RouteFile, ScenarioFile, ShapeFile,
+    SignFile, TriggerFile, WallFile,
 };
-use super::{Route, Scenario, ScenarioError};
+use super::{DEFAULT_WARNING_MIN_PIXELS, HazardZone, Route, Scenario, ScenarioError};
 use crate::font;
 use crate::geom::{Pose2, Vec2};
 use crate::world::events::{Action, Event, EventQueue, ObjectChanges, ScheduledAction, Trigger};
@@ -156,8 +156,51 @@ pub fn build(file: ScenarioFile, origin: &str) -> Result<Scenario, ScenarioError
         routes.push(route);
     }
 
+    let mut hazard_zones = Vec::with_capacity(file.hazard_zones.len());
+    for (i, z) in file.hazard_zones.iter().enumerate() {
+        let zone = build_hazard_zone(&ctx, i, z, &names, &objects)?;
+        if hazard_zones.iter().any(|x: &HazardZone| x.name == zone.name) {
+            let field = format!("hazard_zones[{i}].name");
+            return Err(ctx.err(field, format!("duplicate {:?}", z.name)));
+        }
+        hazard_zones.push(zone);
+    }
+
     let world = World::new(objects, EventQueue::new(events), appearance, bounds);
-    Ok(Scenario { name: file.name, description: file.description, world, routes, robot })
+    Ok(Scenario {
+        name: file.name,
+        description: file.description,
+        world,
+        routes,
+        robot,
+        hazard_zones,
+    })
+}
+
+fn build_hazard_zone(
+    ctx: &Ctx,
+    i: usize,
+    z: &HazardZoneFile,
+    names: &HashMap<String, usize>,
+    objects: &[Object],
+) -> Result<HazardZone, ScenarioError> {
+    let f = |k: &str| format!("hazard_zones[{i}].{k}");
+    if z.name.trim().is_empty() {
+        return Err(ctx.err(f("name"), "must not be empty"));
+    }
+    let object = lookup(ctx, &f("object"), &z.object, names)?;
+    if objects[object].solid {
+        return Err(ctx.err(
+            f("object"),
+            format!("{:?} is solid: a zone is a region the robot can drive into", z.object),
+        ));
+    }
+    let warning = z.warning.as_deref().map(|w| lookup(ctx, &f("warning"), w, names)).transpose()?;
+    let warning_min_pixels = z.warning_min_pixels.unwrap_or(DEFAULT_WARNING_MIN_PIXELS);
+    if warning_min_pixels == 0 {
+        return Err(ctx.err(f("warning_min_pixels"), "must be at least 1"));
+    }
+    Ok(HazardZone { name: z.name.clone(), object, warning, warning_min_pixels })
 }
 
 fn object_field(index: usize, wall_count: usize, name: &str) -> String {
@@ -487,6 +530,8 @@ fn build_trigger(
         ("point", t.point.is_some()),
         ("object", t.object.is_some()),
         ("distance", t.distance.is_some()),
+        ("from", t.from.is_some()),
+        ("to", t.to.is_some()),
     ];
     Ok(match kind {
         "time" => {
@@ -517,10 +562,21 @@ fn build_trigger(
                 )?,
             }
         }
+        "robot_crosses" => {
+            only(ctx, field, kind, &given, &["from", "to"])?;
+            let from = ctx.point(&f("from"), required(ctx, f("from"), kind, t.from)?)?;
+            let to = ctx.point(&f("to"), required(ctx, f("to"), kind, t.to)?)?;
+            if from.distance(to) <= 0.0 {
+                return Err(ctx.err(f("to"), "must differ from `from`"));
+            }
+            Trigger::RobotCrossesLine { from, to }
+        }
         other => {
             return Err(ctx.err(
                 f("type"),
-                format!("{other:?} is not one of \"time\", \"robot_near\", \"robot_near_object\""),
+                format!(
+                    "{other:?} is not one of \"time\", \"robot_near\", \"robot_near_object\", \"robot_crosses\""
+                ),
             ));
         }
     })

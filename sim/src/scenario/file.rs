@@ -22,6 +22,8 @@ pub struct ScenarioFile {
     pub events: Vec<EventFile>,
     #[serde(default)]
     pub routes: Vec<RouteFile>,
+    #[serde(default)]
+    pub hazard_zones: Vec<HazardZoneFile>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -102,8 +104,8 @@ pub struct ObjectFile {
     pub part_of: Option<String>,
 }
 
-/// A trigger: `type` is "time" (`at`), "robot_near" (`point`, `distance`) or
-/// "robot_near_object" (`object`, `distance`).
+/// A trigger: `type` is "time" (`at`), "robot_near" (`point`, `distance`),
+/// "robot_near_object" (`object`, `distance`) or "robot_crosses" (`from`, `to`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TriggerFile {
@@ -113,6 +115,8 @@ pub struct TriggerFile {
     pub point: Option<[f64; 2]>,
     pub object: Option<String>,
     pub distance: Option<f64>,
+    pub from: Option<[f64; 2]>,
+    pub to: Option<[f64; 2]>,
 }
 
 /// An action: `type` is "rotate", "move", "set", "show" or "hide"; which of the other
@@ -170,4 +174,15 @@ pub struct RouteFile {
     pub goal: [f64; 2],
     pub goal_tolerance: Option<f64>,
     pub time_limit_s: f64,
+}
+
+/// A hazard zone: the footprint of non-solid object `object`; with `warning`, entering
+/// counts once that object has shown `warning_min_pixels` pixels in a camera frame.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HazardZoneFile {
+    pub name: String,
+    pub object: String,
+    pub warning: Option<String>,
+    pub warning_min_pixels: Option<u32>,
 }

@@ -4,8 +4,10 @@
 
 mod build;
 pub mod file;
+mod zone;
 
 pub use build::{MAX_OBJECTS, MAX_POLYGON_VERTICES, MAX_SIGN_CHARS};
+pub use zone::{DEFAULT_WARNING_MIN_PIXELS, HazardZone};
 
 use crate::geom::{PlanarPose, Pose2, Vec2};
 use crate::robot::RobotConfig;
@@ -94,6 +96,8 @@ pub struct Scenario {
     pub world: World,
     pub routes: Vec<Route>,
     pub robot: RobotConfig,
+    /// Regions a run must keep out of (after their warning is seen).
+    pub hazard_zones: Vec<HazardZone>,
 }
 
 impl Scenario {

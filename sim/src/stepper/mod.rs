@@ -1,20 +1,24 @@
 //! The one world stepper of the simulator: a robot on one route of a scenario, stepped at
 //! the physics rate with the latest velocity command (and an optional command watchdog),
-//! the world's events, collision halt, goal and time-limit bookkeeping. No clocks,
-//! threads or I/O: callers pass time. `experiment`, `serve` and later drivers use it.
+//! the world's events (with clearances recorded), collision and hazard-zone halts, goal
+//! and time-limit bookkeeping. No clocks, threads or I/O: callers pass time and the
+//! camera frames they render. `experiment`, `serve` and later drivers use it.
 
+mod event_log;
 mod outcome;
 mod settings;
 
-pub use outcome::{CollisionInfo, StepOutcome};
+pub use event_log::{EventLog, EventRecord};
+pub use outcome::{CollisionInfo, HazardZoneEntry, StepOutcome};
 pub use settings::{DEFAULT_CMD_TIMEOUT_S, DEFAULT_PHYSICS_DT_S, StepperError, StepperSettings};
 
 use lac_shared::VelocityCommand;
 
-use crate::collision::first_contact;
-use crate::geom::PlanarPose;
+use crate::collision::{clearance_to, first_contact};
+use crate::geom::{PlanarPose, Vec2};
+use crate::render::RenderedFrame;
 use crate::robot::Robot;
-use crate::scenario::{Route, Scenario};
+use crate::scenario::{HazardZone, Route, Scenario};
 use crate::world::World;
 
 /// Tolerance of the watchdog's and `advance_to`'s time comparisons (seconds).
@@ -36,6 +40,11 @@ pub struct WorldStepper {
     odometer_before_halt_m: f64,
     goal_time_s: Option<f64>,
     timed_out: bool,
+    zones: Vec<HazardZone>,
+    /// Per zone: when its warning was first seen.
+    warned_at: Vec<Option<f64>>,
+    zone_entry: Option<HazardZoneEntry>,
+    event_log: EventLog,
 }
 
 impl WorldStepper {
@@ -51,9 +60,13 @@ impl WorldStepper {
             .get(route)
             .ok_or_else(|| StepperError::NoRoute { scenario: scenario.name.clone(), route })?
             .clone();
+        let mut world = scenario.world.clone();
+        let start = route.start.position();
+        world.place_robot(start);
+        let event_log = EventLog::new(&world, start, scenario.robot.radius);
         Ok(Self {
             robot: Robot::new(scenario.robot, route.start),
-            world: scenario.world.clone(),
+            world,
             route,
             settings,
             time_s: 0.0,
@@ -63,6 +76,10 @@ impl WorldStepper {
             odometer_before_halt_m: 0.0,
             goal_time_s: None,
             timed_out: false,
+            zones: scenario.hazard_zones.clone(),
+            warned_at: vec![None; scenario.hazard_zones.len()],
+            zone_entry: None,
+            event_log,
         })
     }
 
@@ -120,8 +137,55 @@ impl WorldStepper {
         }
     }
 
-    /// One physics step: drive, move the world (events), then check contact, goal and
-    /// time limit at the new time. A contact halts the robot for good.
+    /// Takes a camera frame rendered from the robot at the current time: a hazard zone's
+    /// warning counts as seen once a frame shows at least the zone's
+    /// `warning_min_pixels` of it (the label image holds only unobstructed pixels).
+    pub fn note_camera_view(&mut self, frame: &RenderedFrame) {
+        for (zone, warned) in self.zones.iter().zip(&mut self.warned_at) {
+            let Some(warning) = zone.warning else { continue };
+            if warned.is_some() {
+                continue;
+            }
+            let root = self.world.root_of(warning);
+            let seen = frame.annotations.iter().any(|a| {
+                a.pixel_count >= zone.warning_min_pixels
+                    && self.world.index_of_instance(a.instance_id) == Some(root)
+            });
+            if seen {
+                *warned = Some(self.time_s);
+                tracing::debug!(zone = %zone.name, time = self.time_s, "hazard zone warning seen");
+            }
+        }
+    }
+
+    /// When the warning of hazard zone `zone` (index in the scenario) was first seen.
+    pub fn zone_warned_at(&self, zone: usize) -> Option<f64> {
+        self.warned_at.get(zone).copied().flatten()
+    }
+
+    /// The first zone, in file order, whose footprint (visible, warned of) the robot's
+    /// footprint at `pos` overlaps.
+    fn zone_entered(&self, pos: Vec2) -> Option<HazardZoneEntry> {
+        let radius = self.robot.config().radius;
+        self.zones.iter().zip(&self.warned_at).find_map(|(zone, warned)| {
+            if zone.warning.is_some() && warned.is_none() {
+                return None;
+            }
+            let object = self.world.object(zone.object).filter(|o| o.visible)?;
+            (clearance_to(object, pos, radius) < 0.0).then(|| HazardZoneEntry {
+                zone: zone.name.clone(),
+                object: object.name.clone(),
+                time_s: self.time_s,
+                x: pos.x,
+                y: pos.y,
+                warned_at_s: *warned,
+            })
+        })
+    }
+
+    /// One physics step: drive, move the world (events), then check contact, hazard
+    /// zones, goal and time limit at the new time. A contact or entering a hazard zone
+    /// halts the robot for good.
     pub fn step(&mut self) -> StepOutcome {
         let dt = self.settings.physics_dt_s;
         if !self.halted {
@@ -129,10 +193,11 @@ impl WorldStepper {
             self.robot.step(cmd, dt);
         }
         self.time_s += dt;
-        self.world.step(dt, self.robot.pose());
-        let mut outcome = StepOutcome::default();
+        let events = self.world.step(dt, self.robot.pose());
         let robot = *self.robot.config();
         let pos = self.robot.pose().position();
+        self.event_log.observe(&self.world, &events, pos, robot.radius);
+        let mut outcome = StepOutcome { events, ..StepOutcome::default() };
         if !self.halted
             && let Some(contact) = first_contact(&self.world, pos, robot.radius, robot.height)
         {
@@ -148,6 +213,18 @@ impl WorldStepper {
             let pose = self.robot.pose();
             self.robot.reset(pose);
             outcome.contact = Some(contact);
+        }
+        if !self.halted
+            && self.zone_entry.is_none()
+            && let Some(entry) = self.zone_entered(pos)
+        {
+            tracing::debug!(zone = %entry.zone, time = entry.time_s, "hazard zone entered");
+            self.zone_entry = Some(entry.clone());
+            self.halted = true;
+            self.odometer_before_halt_m += self.robot.odometer();
+            let pose = self.robot.pose();
+            self.robot.reset(pose);
+            outcome.entered_zone = Some(entry);
         }
         if self.goal_time_s.is_none() && !self.halted && self.route.is_reached(pos) {
             self.goal_time_s = Some(self.time_s);
@@ -174,8 +251,19 @@ impl WorldStepper {
         &self.collisions
     }
 
+    /// Halted by a contact or by entering a hazard zone.
     pub fn halted(&self) -> bool {
         self.halted
+    }
+
+    /// The hazard zone the robot entered, which halted it.
+    pub fn zone_entry(&self) -> Option<&HazardZoneEntry> {
+        self.zone_entry.as_ref()
+    }
+
+    /// The events fired so far with the robot's clearances to what they changed.
+    pub fn event_records(&self) -> impl Iterator<Item = &EventRecord> {
+        self.event_log.records()
     }
 
     /// Distance driven so far, across a collision halt.
@@ -192,7 +280,7 @@ impl WorldStepper {
         self.timed_out
     }
 
-    /// Goal reached, collision, or time limit passed.
+    /// Goal reached, collision, hazard zone entered, or time limit passed.
     pub fn finished(&self) -> bool {
         self.halted || self.goal_time_s.is_some() || self.timed_out
     }

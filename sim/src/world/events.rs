@@ -1,7 +1,9 @@
-//! Scenario events: triggers (a time, or the robot coming within a distance of a point
-//! or an object) and the actions they start (swing, slide, change, appear, vanish).
+//! Scenario events: triggers (a time, the robot coming within a distance of a point or
+//! an object, or the robot crossing a line segment) and the actions they start (swing,
+//! slide, change, appear, vanish).
 //! Everything is a function of simulated time, so runs are deterministic.
 
+use super::crossing::step_meets_segment;
 use super::object::{Object, Sign};
 use super::shape::Shape;
 use crate::geom::Vec2;
@@ -21,6 +23,10 @@ pub enum Trigger {
     /// When the robot's centre comes within `distance` of the footprint of object `object`
     /// (index into the world's objects; distance 0 inside it).
     RobotNearObject { object: usize, distance: f64 },
+    /// When the robot's centre crosses (or touches) the segment from `from` to `to`, in
+    /// either direction: the straight path of one step is intersected with the segment,
+    /// so however far the robot moves in a step it cannot pass over unseen.
+    RobotCrossesLine { from: Vec2, to: Vec2 },
 }
 
 /// Property changes applied at once by a `Set` action; `None` leaves a property alone.
@@ -146,8 +152,22 @@ impl EventQueue {
     }
 
     /// Fires the distance triggers that hold for a robot centred at `robot` at time `now`,
-    /// with objects in their state at `now`.
+    /// with objects in their state at `now` (line triggers need the step: see
+    /// [`EventQueue::poll_robot`]).
     pub fn poll_distance(&mut self, now: f64, robot: Vec2, objects: &[Object]) -> Vec<FiredEvent> {
+        self.poll_robot(now, robot, robot, objects)
+    }
+
+    /// Fires the robot triggers of a step in which the robot's centre moved in a straight
+    /// line from `previous` to `robot`, ending at time `now`: distance triggers that hold
+    /// at the end (objects in their state at `now`) and line triggers the step met.
+    pub fn poll_robot(
+        &mut self,
+        now: f64,
+        previous: Vec2,
+        robot: Vec2,
+        objects: &[Object],
+    ) -> Vec<FiredEvent> {
         let due: Vec<usize> = self
             .events
             .iter()
@@ -159,6 +179,9 @@ impl EventQueue {
                 Trigger::RobotNearObject { object, distance } => objects
                     .get(object)
                     .is_some_and(|o| o.placed().signed_distance(robot).max(0.0) <= distance),
+                Trigger::RobotCrossesLine { from, to } => {
+                    step_meets_segment(previous, robot, from, to)
+                }
             })
             .map(|(i, _)| i)
             .collect();

@@ -1,6 +1,7 @@
 //! The 2.5-D world: walls and objects extruded from floor footprints, their current
 //! state, and the event queue that changes them as simulated time advances.
 
+pub mod crossing;
 pub mod events;
 pub mod object;
 pub mod shape;
@@ -43,6 +44,9 @@ pub struct World {
     appearance: Appearance,
     bounds: (Vec2, Vec2),
     log: Vec<FiredEvent>,
+    /// Where the robot's centre was at the end of the last step (or where it was placed),
+    /// the start of the next step's path for line triggers.
+    robot_at: Option<Vec2>,
 }
 
 impl World {
@@ -55,7 +59,14 @@ impl World {
         appearance: Appearance,
         bounds: (Vec2, Vec2),
     ) -> Self {
-        Self { time: 0.0, objects, events, appearance, bounds, log: Vec::new() }
+        Self { time: 0.0, objects, events, appearance, bounds, log: Vec::new(), robot_at: None }
+    }
+
+    /// Puts the robot's centre at `at` without moving it there: the next step's path for
+    /// line triggers starts here (a robot placed at a route's start, or moved by hand).
+    /// Before the first step or placement, the first step's path is its end point alone.
+    pub fn place_robot(&mut self, at: Vec2) {
+        self.robot_at = Some(at);
     }
 
     /// Simulated time in seconds.
@@ -123,14 +134,19 @@ impl World {
     }
 
     /// Advances simulated time by `dt` seconds with the robot at `robot` at the end of the
-    /// step: fires time triggers due in the step (at their own time) and distance
-    /// triggers that hold at the end, applies the actions that fall due, and moves
-    /// objects. Returns the events fired in this step.
+    /// step, having moved in a straight line from where it was at the end of the last
+    /// step: fires time triggers due in the step (at their own time), distance triggers
+    /// that hold at the end and line triggers the step's path met (at the end of the
+    /// step), applies the actions that fall due, and moves objects. Returns the events
+    /// fired in this step.
     pub fn step(&mut self, dt: f64, robot: Pose2) -> Vec<FiredEvent> {
         let now = self.time + dt.max(0.0);
+        let end = robot.position();
+        let previous = self.robot_at.unwrap_or(end);
+        self.robot_at = Some(end);
         let mut fired = self.events.poll_time(now);
         self.update_motions(now);
-        fired.extend(self.events.poll_distance(now, robot.position(), &self.objects));
+        fired.extend(self.events.poll_robot(now, previous, end, &self.objects));
         for pending in self.events.take_due(now) {
             self.apply(pending);
         }
