@@ -108,12 +108,13 @@ fn rust_pipeline_matches_the_python_reference() {
     assert_eq!(r.box_masks.iter().map(|(b, _)| b.choice).collect::<Vec<_>>(), choices);
     let box_masks: ArrayD<u8> = read_npy(out.join("box_masks.npy")).unwrap();
     let plane = image.width * image.height;
-    for (i, (_, mask)) in r.box_masks.iter().enumerate() {
+    for (i, (_, crop)) in r.box_masks.iter().enumerate() {
         let theirs = &box_masks.as_slice().unwrap()[i * plane..(i + 1) * plane];
+        let mask = crop.to_frame();
         assert!(
-            mismatches(mask, theirs) <= 2,
+            mismatches(&mask, theirs) <= 2,
             "box {i}: {} pixels differ",
-            mismatches(mask, theirs)
+            mismatches(&mask, theirs)
         );
     }
     let label_masks: ArrayD<u8> = read_npy(out.join("label_masks.npy")).unwrap();

@@ -1,7 +1,8 @@
 //! EdgeSAM on ONNX Runtime: the encoder embeds the frame once (longest side resized to
 //! 1024, SAM pixel normalisation, zero padding); the prompt decoder turns each box
 //! (two corner points labelled 2 and 3) into candidate masks and scores; the best mask
-//! is upsampled to the padded input, cropped, resized to the frame and thresholded.
+//! is upsampled to the padded input, cropped, resized to the frame and thresholded
+//! (defined here over the whole frame, computed by `mask_upsample` over its support).
 
 use ort::value::TensorElementType;
 
@@ -86,7 +87,12 @@ pub fn box_prompt(bbox: &[f64; 4], image: &SamImage) -> ([f32; 4], [f32; 2]) {
 
 /// Low-resolution mask logits to a frame mask (1 inside): bilinear to the padded input
 /// size, cropped to the resized frame, bilinear to the frame, `> threshold`.
-pub fn mask_to_frame(mask: &BoxMask, image: &SamImage, threshold: f32) -> Vec<u8> {
+///
+/// The definition, over the whole frame; the pipeline uses
+/// [`MaskUpsampler`](super::mask_upsample::MaskUpsampler), which gives the same pixels.
+/// Kept as the reference for tests and as the baseline of `lac-bench perceive`.
+#[doc(hidden)]
+pub fn reference_mask_to_frame(mask: &BoxMask, image: &SamImage, threshold: f32) -> Vec<u8> {
     let up = resize_bilinear(
         &mask.low_res,
         mask.low_w,
@@ -212,6 +218,8 @@ impl EdgeSam {
             || candidates == 0
             || mshape.len() != 4
             || mshape[..2] != [1, candidates]
+            || mshape[2] == 0
+            || mshape[3] == 0
         {
             return Err(OnnxError::Output {
                 what,
@@ -236,11 +244,6 @@ impl EdgeSam {
             low_w,
             low_h,
         })
-    }
-
-    /// The frame mask of a decoded box.
-    pub fn mask_to_frame(&self, mask: &BoxMask, image: &SamImage) -> Vec<u8> {
-        mask_to_frame(mask, image, self.manifest.mask_threshold)
     }
 }
 
@@ -284,7 +287,7 @@ mod tests {
             frame_w: 16,
             frame_h: 8,
         };
-        let m = mask_to_frame(&low, &image, 0.0);
+        let m = reference_mask_to_frame(&low, &image, 0.0);
         assert_eq!(m.len(), 128);
         for y in 0..8 {
             assert_eq!(&m[y * 16..y * 16 + 8], &[1; 8]);

@@ -10,7 +10,9 @@ use serde::{Deserialize, Serialize};
 
 use super::edge_sam::{BoxMask, EdgeSam, SamImage};
 use super::grounding_dino::{Caption, Detection, DinoImage, GroundingDino, decode_detections, nms};
+use super::label_masks::{LabelMasks, label_masks, reference_label_masks};
 use super::manifest::GroundedManifest;
+use super::mask_upsample::{MaskCrop, MaskUpsampler, PixelRect};
 use super::runtime::RuntimeConfig;
 use crate::perceive::raster::RgbImage;
 use crate::perceive::{HazardMask, HazardQuery, PerceiveError, Segmentation, Segmenter};
@@ -53,7 +55,7 @@ pub struct GroundedOutput {
     pub detections: Vec<Detection>,
     pub sam_image: Option<SamImage>,
     /// Decoder answer and frame mask per detection.
-    pub box_masks: Vec<(BoxMask, Vec<u8>)>,
+    pub box_masks: Vec<(BoxMask, MaskCrop)>,
     /// Per caption label: the union mask and the best box score (0 when not found).
     pub label_masks: Vec<(Vec<u8>, f64)>,
     pub timings_ms: std::collections::BTreeMap<String, f64>,
@@ -63,6 +65,9 @@ pub struct GroundedOutput {
 pub struct GroundedSegmenter {
     dino: GroundingDino,
     sam: EdgeSam,
+    /// Kept between frames of the same geometry.
+    upsampler: Option<MaskUpsampler>,
+    full_frame_masks: bool,
     config: GroundedConfig,
 }
 
@@ -91,11 +96,52 @@ impl GroundedSegmenter {
         let dino = GroundingDino::load(&manifest.grounding_dino, &config.runtime)
             .map_err(backend_error)?;
         let sam = EdgeSam::load(&manifest.edge_sam, &config.runtime).map_err(backend_error)?;
-        Ok(GroundedSegmenter { dino, sam, config })
+        Ok(GroundedSegmenter { dino, sam, upsampler: None, full_frame_masks: false, config })
     }
 
     pub fn config(&self) -> &GroundedConfig {
         &self.config
+    }
+
+    /// Computes the masks stage with the full-frame reference instead (same pixels, the
+    /// baseline of `lac-bench perceive`).
+    #[doc(hidden)]
+    pub fn use_full_frame_masks(&mut self, on: bool) {
+        self.full_frame_masks = on;
+    }
+
+    /// The frame masks of the boxes and the per-label unions.
+    fn merge_masks(
+        &mut self,
+        sam_in: &SamImage,
+        detections: &[Detection],
+        lows: &[BoxMask],
+        labels: usize,
+    ) -> Result<LabelMasks, PerceiveError> {
+        let threshold = self.sam.manifest().mask_threshold;
+        if self.full_frame_masks {
+            let (boxes, labels) =
+                reference_label_masks(sam_in, threshold, detections, lows, labels);
+            let (w, h) = (sam_in.frame_w, sam_in.frame_h);
+            let rect = PixelRect { x0: 0, y0: 0, x1: w, y1: h };
+            let boxes = boxes
+                .into_iter()
+                .map(|pixels| MaskCrop { frame_w: w, frame_h: h, rect, pixels })
+                .collect();
+            return Ok(LabelMasks { boxes, labels });
+        }
+        let Some(first) = lows.first() else {
+            let (w, h) = (sam_in.frame_w, sam_in.frame_h);
+            return Ok(LabelMasks { boxes: vec![], labels: vec![(vec![0; w * h], 0.0); labels] });
+        };
+        let (low_w, low_h) = (first.low_w, first.low_h);
+        let upsampler = match &mut self.upsampler {
+            Some(u) if u.fits(low_w, low_h, sam_in, threshold) => u,
+            slot => slot.insert(
+                MaskUpsampler::new(low_w, low_h, sam_in, threshold).map_err(backend_error)?,
+            ),
+        };
+        label_masks(upsampler, detections, lows, labels).map_err(backend_error)
     }
 
     /// Finds `labels` in `image`.
@@ -129,41 +175,30 @@ impl GroundedSegmenter {
         detections.truncate(self.config.max_boxes);
         timings.insert("detector_post".to_string(), ms(t));
 
-        let mut label_masks: Vec<(Vec<u8>, f64)> =
-            labels.iter().map(|_| (Vec::new(), 0.0)).collect();
-        let mut box_masks = Vec::with_capacity(detections.len());
+        let mut label_masks = Vec::new();
+        let mut box_masks = Vec::new();
         let mut sam_image = None;
         if !detections.is_empty() {
             let t = Instant::now();
             let sam_in = self.sam.preprocess(image);
             let embeddings = self.sam.encode(&sam_in).map_err(backend_error)?;
             timings.insert("encoder".to_string(), ms(t));
-            let (mut decode_ms, mut mask_ms) = (0.0, 0.0);
+            let t = Instant::now();
+            let mut lows = Vec::with_capacity(detections.len());
             for d in &detections {
-                let t = Instant::now();
-                let low =
-                    self.sam.decode_box(&embeddings, &sam_in, &d.bbox).map_err(backend_error)?;
-                decode_ms += ms(t);
-                let t = Instant::now();
-                let mask = self.sam.mask_to_frame(&low, &sam_in);
-                let (union, confidence) = &mut label_masks[d.label];
-                if union.is_empty() {
-                    *union = mask.clone();
-                } else {
-                    union.iter_mut().zip(&mask).for_each(|(u, m)| *u |= m);
-                }
-                *confidence = confidence.max(d.score);
-                mask_ms += ms(t);
-                box_masks.push((low, mask));
+                lows.push(
+                    self.sam.decode_box(&embeddings, &sam_in, &d.bbox).map_err(backend_error)?,
+                );
             }
-            timings.insert("decoder".to_string(), decode_ms);
-            timings.insert("masks".to_string(), mask_ms);
+            timings.insert("decoder".to_string(), ms(t));
+            let t = Instant::now();
+            let masks = self.merge_masks(&sam_in, &detections, &lows, labels.len())?;
+            timings.insert("masks".to_string(), ms(t));
+            box_masks = lows.into_iter().zip(masks.boxes).collect();
+            label_masks = masks.labels;
             sam_image = Some(sam_in);
-        }
-        for (mask, _) in &mut label_masks {
-            if mask.is_empty() {
-                *mask = vec![0; w * h];
-            }
+        } else {
+            label_masks.resize_with(labels.len(), || (vec![0; w * h], 0.0));
         }
         Ok(GroundedOutput {
             caption,
