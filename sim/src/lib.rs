@@ -10,6 +10,7 @@ pub mod collision;
 pub mod experiment;
 pub mod font;
 pub mod geom;
+pub mod perception;
 pub mod render;
 pub mod robot;
 pub mod scenario;

@@ -7,8 +7,9 @@ use anyhow::Context;
 use clap::Args;
 use lac_reason::{OracleSettings, SceneOracle};
 use lac_sim::Scenario;
-use lac_sim::experiment::output::{write_experiment, write_layers};
+use lac_sim::experiment::output::{experiment_json, write_experiment, write_layers};
 use lac_sim::experiment::{Method, RunConfig, format_table, run_experiment};
+use lac_sim::perception::PerceptionProfile;
 
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
@@ -35,6 +36,10 @@ pub struct ExperimentArgs {
     /// Modelled VLM latency per reasoning cycle (s).
     #[arg(long)]
     pub vlm_latency_s: Option<f64>,
+    /// Perception errors: `perfect`, `realistic` or a profile file (TOML); the run
+    /// configuration's (perfect unless it sets one) when absent.
+    #[arg(long)]
+    pub perception: Option<String>,
 }
 
 #[derive(Debug, Args)]
@@ -54,6 +59,17 @@ pub struct RunArgs {
     pub json: bool,
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// Perception errors: `perfect`, `realistic` or a profile file (TOML).
+    #[arg(long)]
+    pub perception: Option<String>,
+}
+
+/// The run configuration with the perception profile named on the command line.
+fn with_perception(mut config: RunConfig, arg: Option<&str>) -> anyhow::Result<RunConfig> {
+    if let Some(arg) = arg {
+        config.perception = PerceptionProfile::from_arg(arg)?;
+    }
+    Ok(config)
 }
 
 fn load_config(path: Option<&PathBuf>) -> anyhow::Result<RunConfig> {
@@ -78,15 +94,18 @@ pub fn experiment(a: ExperimentArgs) -> anyhow::Result<()> {
     let scenarios =
         parse_list(&a.scenarios, |s| Scenario::load_or_builtin(s).map_err(|e| e.to_string()))?;
     let methods = parse_list(&a.methods, Method::parse)?;
-    let mut config = load_config(a.config.as_ref())?;
+    let mut config = with_perception(load_config(a.config.as_ref())?, a.perception.as_deref())?;
     if let Some(l) = a.vlm_latency_s {
         config.vlm_latency_s = l;
     }
     let oracle = SceneOracle::from_settings(OracleSettings::default(), std::path::Path::new("."))?;
     let result = run_experiment(&scenarios, &methods, a.runs, a.seed, &config, &oracle)?;
-    write_experiment(&a.out, &result, &scenarios)?;
+    write_experiment(&a.out, &result, &scenarios, &config.perception)?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&result)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&experiment_json(&result, &config.perception)?)?
+        );
     } else {
         print!("{}", format_table(&result));
         println!(
@@ -102,11 +121,11 @@ pub fn experiment(a: ExperimentArgs) -> anyhow::Result<()> {
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
     let scenario = Scenario::load_or_builtin(&a.scenario)?;
     let method = Method::parse(&a.method).map_err(anyhow::Error::msg)?;
-    let config = load_config(a.config.as_ref())?;
+    let config = with_perception(load_config(a.config.as_ref())?, a.perception.as_deref())?;
     let oracle = SceneOracle::from_settings(OracleSettings::default(), std::path::Path::new("."))?;
     let scenarios = [scenario];
     let result = run_experiment(&scenarios, &[method], a.runs, a.seed, &config, &oracle)?;
-    write_experiment(&a.out, &result, &scenarios)?;
+    write_experiment(&a.out, &result, &scenarios, &config.perception)?;
     for r in &result.runs {
         if let Some(layers) = &r.final_map {
             let stem = format!("{}_{}_run{}", r.scenario, r.method.name().replace('+', "_"), r.run);
@@ -114,7 +133,10 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&result)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&experiment_json(&result, &config.perception)?)?
+        );
     } else {
         print!("{}", format_table(&result));
         println!("map layers (.npy, .pgm + .yaml) and pictures in {}", a.out.display());
@@ -137,6 +159,13 @@ pub struct SweepArgs {
     /// Modelled VLM latencies (s).
     #[arg(long, default_value = "1,4,8,16")]
     pub latencies: String,
+    /// Multiples of each perception error parameter's realistic value to sweep, one
+    /// parameter at a time on the base profile (empty: no perception sweep).
+    #[arg(long, default_value = "0,1,2")]
+    pub perception_factors: String,
+    /// Base perception profile of every point: `perfect`, `realistic` or a file.
+    #[arg(long)]
+    pub perception: Option<String>,
     /// Runs per scenario and point (alternating directions).
     #[arg(long, default_value_t = 2)]
     pub runs: usize,
@@ -151,7 +180,9 @@ pub struct SweepArgs {
 }
 
 pub fn sweep(a: SweepArgs) -> anyhow::Result<()> {
-    use lac_sim::experiment::sweep::{SweepPlan, format_sweep, plot_sweep, run_sweep};
+    use lac_sim::experiment::sweep::{
+        SweepPlan, format_sweep, perception_sweep, plot_sweep, run_sweep,
+    };
     let scenarios =
         parse_list(&a.scenarios, |s| Scenario::load_or_builtin(s).map_err(|e| e.to_string()))?;
     let numbers = |s: &str| parse_list(s, |v| v.parse::<f64>().map_err(|e| format!("{v:?}: {e}")));
@@ -160,10 +191,11 @@ pub fn sweep(a: SweepArgs) -> anyhow::Result<()> {
         temperatures: numbers(&a.temperatures)?,
         sigma_k_m: a.sigma_k,
         latencies_s: numbers(&a.latencies)?,
+        perception: perception_sweep(&numbers(&a.perception_factors)?),
         runs: a.runs,
         seed: a.seed,
     };
-    let config = load_config(a.config.as_ref())?;
+    let config = with_perception(load_config(a.config.as_ref())?, a.perception.as_deref())?;
     let oracle = SceneOracle::from_settings(OracleSettings::default(), std::path::Path::new("."))?;
     let points = run_sweep(&scenarios, &config, &plan, &oracle)?;
     std::fs::create_dir_all(&a.out)?;

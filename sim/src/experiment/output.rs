@@ -12,16 +12,31 @@ use super::method::Method;
 use super::pictures::{birds_eye, strip};
 use super::plan::ExperimentResult;
 use super::runner::{MapLayers, RunConfig};
+use crate::perception::PerceptionProfile;
 use crate::scenario::Scenario;
+
+/// The result as `results.json` holds it: the experiment with the perception profile
+/// (name and every parameter) its runs used.
+pub fn experiment_json(
+    result: &ExperimentResult,
+    perception: &PerceptionProfile,
+) -> anyhow::Result<serde_json::Value> {
+    let mut json = serde_json::to_value(result)?;
+    if let Some(object) = json.as_object_mut() {
+        object.insert("perception".into(), serde_json::to_value(perception)?);
+    }
+    Ok(json)
+}
 
 /// Writes `results.json`, one bird's-eye PNG per scenario and one strip per LaC run.
 pub fn write_experiment(
     dir: &Path,
     result: &ExperimentResult,
     scenarios: &[Scenario],
+    perception: &PerceptionProfile,
 ) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let json = serde_json::to_vec_pretty(result)?;
+    let json = serde_json::to_vec_pretty(&experiment_json(result, perception)?)?;
     std::fs::write(dir.join("results.json"), json).context("writing results.json")?;
     for scenario in scenarios {
         let runs: Vec<_> = result.runs.iter().filter(|r| r.scenario == scenario.name).collect();

@@ -10,13 +10,14 @@ use lac_edge::map::{CostMapEngine, EventGaussian, GridGeometry};
 use lac_edge::perceive::LabelImageSegmenter;
 use lac_reason::oracle::{ModelledLatency, SceneOracle};
 use lac_shared::{Goal, HazardReport};
-use rand::{Rng, SeedableRng, rngs::SmallRng};
+use rand::{SeedableRng, rngs::SmallRng};
 use serde::{Deserialize, Serialize};
 
 use super::e2map::{E2MapConfig, event_gaussians, prebuilt_map};
 use super::method::Method;
 use crate::collision::{clearance_to, is_obstacle};
 use crate::geom::PlanarPose;
+use crate::perception::{HazardScore, PerceptionProfile, RunPerception};
 use crate::render::{CameraConfig, DEFAULT_CAMERA_RATE_HZ, Renderer};
 use crate::scenario::Scenario;
 use crate::stepper::{
@@ -40,6 +41,8 @@ pub struct RunConfig {
     pub strip_frames: usize,
     /// A hazard encounter: footprint clearance to a hazard object below this.
     pub encounter_clearance_m: f64,
+    /// Errors of the simulated VLM, segmenter, depth camera and odometry.
+    pub perception: PerceptionProfile,
 }
 
 impl Default for RunConfig {
@@ -63,6 +66,7 @@ impl Default for RunConfig {
             e2map: E2MapConfig::default(),
             strip_frames: 4,
             encounter_clearance_m: 0.15,
+            perception: PerceptionProfile::perfect(),
         }
     }
 }
@@ -92,6 +96,9 @@ pub struct RunResult {
     pub fired_events: Vec<EventRecord>,
     pub keyframes: u64,
     pub reports: u64,
+    /// The keyframes' reported hazards against ground truth, and the profile used.
+    #[serde(default)]
+    pub perception: HazardScore,
     /// Experience Gaussians this run added (learning methods).
     pub experience_added: usize,
     #[serde(skip)]
@@ -214,6 +221,7 @@ pub fn run_once(
     let hazards = hazard_objects(scenario);
     let mut min_clearance: BTreeMap<String, f64> = BTreeMap::new();
     let mut rng = SmallRng::seed_from_u64(spec.seed ^ 0x9e37_79b9_7f4a_7c15);
+    let mut perception = RunPerception::new(&config.perception, spec.seed);
     let mut pending: Vec<(f64, HazardReport)> = Vec::new();
     let frame_period = 1.0 / config.camera_rate_hz;
     let (mut next_frame, mut seq) = (0.0f64, 0u64);
@@ -234,20 +242,21 @@ pub fn run_once(
                     reports += 1;
                 }
             }
-            let rendered = renderer.render_robot(stepper.world(), stepper.robot(), seq);
+            let mut rendered = renderer.render_robot(stepper.world(), stepper.robot(), seq);
             stepper.note_camera_view(&rendered);
+            perception.degrade_frame(&mut rendered);
             let mut frame = rendered.to_rgbd(&edge.robot_id);
+            frame.header.base_in_world = perception.reported_pose(frame.header.base_in_world);
             frame.header.stamp = t;
             seq += 1;
             let out = core.on_frame(&frame, t)?;
             stepper.apply_command(out.cmd, t);
             if let Some(keyframe) = out.keyframe {
                 let latency =
-                    config.vlm_latency_s + rng.random_range(-1.0..=1.0) * config.vlm_jitter_s;
-                let latency = latency.max(0.0);
+                    perception.vlm_latency_s(config.vlm_latency_s, config.vlm_jitter_s, &mut rng);
                 let split =
                     ModelledLatency { reasoner_ms: latency * 775.0, evaluator_ms: latency * 225.0 };
-                match oracle.reason_with_latency(&keyframe, split) {
+                match perception.reason(oracle, &keyframe, split) {
                     Ok(report) => pending.push((t + latency, report)),
                     Err(e) => core.on_keyframe_failed(keyframe.seq, t, &e.to_string()),
                 }
@@ -256,7 +265,9 @@ pub fn run_once(
                 candidates.push(strip_frame(&frame, &core, t));
             }
             if matches!(out.plan, PlanState::Reached) {
-                success = true;
+                // With drifting odometry the edge may stop where it only believes the goal is.
+                success = !perception.pose_drifts()
+                    || route.is_reached(stepper.robot().pose().position());
                 break;
             }
             next_frame += frame_period;
@@ -367,6 +378,7 @@ pub fn run_once(
         fired_events: stepper.event_records().cloned().collect(),
         keyframes: counters.get("keyframes_sent").copied().unwrap_or(0),
         reports,
+        perception: perception.score().clone(),
         experience_added: added,
         trajectory,
         strip,

@@ -1,5 +1,6 @@
 //! `lac-sim sweep`: LaC's success rate as the Gaussian sigma scale, the Weber-Fechner
-//! temperature T and the VLM latency vary, to show where proactive mapping stops helping.
+//! temperature T, the VLM latency and each perception error parameter vary, to show where
+//! proactive mapping stops helping.
 
 use image::{Rgb, RgbImage};
 use lac_edge::map::SigmaMethod;
@@ -10,6 +11,8 @@ use super::method::Method;
 use super::pictures::draw_text;
 use super::plan::run_experiment;
 use super::runner::RunConfig;
+use crate::perception::profile::parameter_range;
+use crate::perception::{HazardScore, PerceptionProfile};
 use crate::scenario::Scenario;
 
 /// One swept setting and its outcome over all scenarios.
@@ -20,6 +23,11 @@ pub struct SweepPoint {
     pub successes: usize,
     pub runs: usize,
     pub collisions: usize,
+    /// Reported hazards against ground truth, pooled over the point's runs.
+    #[serde(default)]
+    pub precision: Option<f64>,
+    #[serde(default)]
+    pub recall: Option<f64>,
 }
 
 impl SweepPoint {
@@ -36,6 +44,9 @@ pub struct SweepPlan {
     /// sigma_k of the Weber-Fechner sweep (metres).
     pub sigma_k_m: f64,
     pub latencies_s: Vec<f64>,
+    /// Perception error parameters (dotted names, see `PerceptionProfile::parameters`)
+    /// and the values to set each to, one at a time on the base profile.
+    pub perception: Vec<(String, Vec<f64>)>,
     pub runs: usize,
     pub seed: u64,
 }
@@ -55,12 +66,17 @@ fn point(
         successes = r.runs.iter().filter(|x| x.success).count(),
         "sweep point"
     );
+    let total = |f: fn(&HazardScore) -> u64| r.runs.iter().map(|x| f(&x.perception)).sum::<u64>();
+    let tp = total(|s| s.true_positives);
+    let (fp, fn_) = (total(|s| s.false_positives), total(|s| s.false_negatives));
     Ok(SweepPoint {
         parameter: parameter.to_string(),
         value,
         successes: r.runs.iter().filter(|x| x.success).count(),
         runs: r.runs.len(),
         collisions: r.runs.iter().filter(|x| x.collision.is_some()).count(),
+        precision: (tp + fp > 0).then(|| tp as f64 / (tp + fp) as f64),
+        recall: (tp + fn_ > 0).then(|| tp as f64 / (tp + fn_) as f64),
     })
 }
 
@@ -93,8 +109,56 @@ pub fn run_sweep(
         c.vlm_jitter_s = base.vlm_jitter_s.min(l / 2.0);
         out.push(point("vlm_latency_s", l, scenarios, &c, plan, oracle)?);
     }
+    for (name, values) in &plan.perception {
+        for &v in values {
+            let mut c = base.clone();
+            c.perception.set_parameter(name, v)?;
+            out.push(point(name, v, scenarios, &c, plan, oracle)?);
+        }
+    }
     Ok(out)
 }
+
+/// Every error parameter of the realistic profile with `factors` times its realistic
+/// value (0 = no error), capped at the parameter's largest accepted value.
+pub fn perception_sweep(factors: &[f64]) -> Vec<(String, Vec<f64>)> {
+    PerceptionProfile::realistic()
+        .parameters()
+        .into_iter()
+        .filter(|(name, _)| SWEPT_PERCEPTION.contains(name))
+        .map(|(name, value)| {
+            let mut values: Vec<f64> = Vec::new();
+            for f in factors {
+                let (lo, hi) = parameter_range(name);
+                let mut v = (f * value).clamp(lo, hi);
+                if name.ends_with("_px") {
+                    v = v.round();
+                }
+                if !values.contains(&v) {
+                    values.push(v);
+                }
+            }
+            (name.to_string(), values)
+        })
+        .collect()
+}
+
+/// The error parameters a sweep varies (sizes and answer formats are left out).
+pub const SWEPT_PERCEPTION: [&str; 13] = [
+    "vlm.miss_rate",
+    "vlm.false_hazard_rate",
+    "vlm.anxiety_off_by_one_rate",
+    "vlm.paraphrase_rate",
+    "vlm.latency_log_sigma",
+    "segmentation.frame_miss_rate",
+    "segmentation.mask_boundary_px",
+    "segmentation.false_blob_rate",
+    "segmentation.label_mismatch_rate",
+    "depth.noise_quadratic_per_m",
+    "depth.hole_rate",
+    "odometry.scale_error_std",
+    "odometry.heading_drift_std_rad_per_m",
+];
 
 /// The sweep as a text table, one block per parameter.
 pub fn format_sweep(points: &[SweepPoint]) -> String {
@@ -103,17 +167,20 @@ pub fn format_sweep(points: &[SweepPoint]) -> String {
     for p in points {
         if p.parameter != last {
             out.push_str(&format!(
-                "\n{:<16}{:>10}{:>12}{:>12}\n",
-                p.parameter, "success", "rate", "collisions"
+                "\n{:<38}{:>10}{:>8}{:>12}{:>11}{:>8}\n",
+                p.parameter, "success", "rate", "collisions", "precision", "recall"
             ));
             last = &p.parameter;
         }
+        let shown = |x: Option<f64>| x.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into());
         out.push_str(&format!(
-            "{:<16}{:>10}{:>12.2}{:>12}\n",
+            "{:<38}{:>10}{:>8.2}{:>12}{:>11}{:>8}\n",
             format!("{}", p.value),
             format!("{}/{}", p.successes, p.runs),
             p.rate(),
-            p.collisions
+            p.collisions,
+            shown(p.precision),
+            shown(p.recall)
         ));
     }
     out
