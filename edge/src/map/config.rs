@@ -190,6 +190,21 @@ pub enum PropagationAlgorithm {
     DistanceTransform,
 }
 
+/// Whether a hazard's cost covers how far the hazard can move (see [`super::reach`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReachMode {
+    /// The paper: each hazard cell spreads its Gaussian from where it was seen.
+    #[default]
+    Off,
+    /// Full cost within each hazard's reach of its cells, the Gaussian beyond:
+    /// `cost(p) = max_i (a_i/3) exp(-max(|p - mu_i| - r_i, 0)^2 / (2 sigma_a^2))`.
+    On,
+}
+
+/// Largest `max_reach_m` accepted.
+pub const MAX_REACH_LIMIT_M: f64 = 5.0;
+
 /// Gaussian propagation of anxiety into cost.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -198,6 +213,11 @@ pub struct GaussianConfig {
     /// Each kernel is cut at this many sigmas (reference: 3).
     pub truncation_sigmas: f64,
     pub algorithm: PropagationAlgorithm,
+    /// Hazards that reach: off in the paper's configuration.
+    pub reach: ReachMode,
+    /// With reach on, no hazard reaches further than this (a reported `reach_m` or an
+    /// extent beyond it is cut to it); at most [`MAX_REACH_LIMIT_M`].
+    pub max_reach_m: f64,
 }
 
 impl Default for GaussianConfig {
@@ -206,11 +226,21 @@ impl Default for GaussianConfig {
             sigma: SigmaMethod::default(),
             truncation_sigmas: 3.0,
             algorithm: Default::default(),
+            reach: ReachMode::Off,
+            max_reach_m: 1.5,
         }
     }
 }
 
 impl GaussianConfig {
+    /// The farthest any hazard reaches: `max_reach_m` with reach on, 0 with it off.
+    pub fn reach_limit_m(&self) -> f64 {
+        match self.reach {
+            ReachMode::Off => 0.0,
+            ReachMode::On => self.max_reach_m,
+        }
+    }
+
     /// Sigma in metres for anxiety level `a` in 1..=3.
     pub fn sigma_for_level(&self, level: u8) -> f64 {
         let a = f64::from(level.clamp(1, 3));
@@ -306,8 +336,17 @@ impl MapConfig {
                 positive_finite("map.gaussian.sigma.floor_m", floor_m)?;
             }
         }
+        if !(g.max_reach_m.is_finite() && (0.0..=MAX_REACH_LIMIT_M).contains(&g.max_reach_m)) {
+            return Err(bad(
+                "map.gaussian.max_reach_m",
+                format!("{} not in 0..={MAX_REACH_LIMIT_M} m", g.max_reach_m),
+            ));
+        }
         let max_radius_cells = (0..3u8)
-            .map(|l| g.sigma_for_level(l + 1) * g.truncation_sigmas / self.resolution)
+            .map(|l| {
+                (g.sigma_for_level(l + 1) * g.truncation_sigmas + g.reach_limit_m())
+                    / self.resolution
+            })
             .fold(0.0, f64::max);
         if max_radius_cells > 500.0 {
             return Err(bad(
@@ -346,6 +385,24 @@ mod tests {
         assert_eq!(c.gaussian.sigma_for_level(1), 0.15);
         assert_eq!(c.gaussian.sigma_for_level(3), 0.25);
         assert_eq!(c.gaussian.truncation_sigmas, 3.0);
+        assert_eq!(c.gaussian.reach, ReachMode::Off);
+        assert_eq!(c.gaussian.reach_limit_m(), 0.0);
+    }
+
+    #[test]
+    fn reach_reads_from_toml_and_its_limit_is_checked() {
+        let c: MapConfig =
+            toml::from_str("[gaussian]\nreach = \"on\"\nmax_reach_m = 1.2\n").unwrap();
+        assert_eq!(c.gaussian.reach, ReachMode::On);
+        assert_eq!(c.gaussian.reach_limit_m(), 1.2);
+        c.validate().unwrap();
+        for bad in [-0.1, 5.5, f64::NAN] {
+            let mut c = c.clone();
+            c.gaussian.max_reach_m = bad;
+            let err = c.validate().unwrap_err().to_string();
+            assert!(err.contains("max_reach_m"), "{err}");
+        }
+        assert!(toml::from_str::<MapConfig>("[gaussian]\nreach = \"maybe\"\n").is_err());
     }
 
     #[test]

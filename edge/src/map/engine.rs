@@ -3,7 +3,7 @@
 //! it changed and only that region (grown by the kernel reach) is recomputed.
 
 use super::anxiety::Anxiety;
-use super::config::{ForgettingPolicy, MapConfig};
+use super::config::{ForgettingPolicy, MapConfig, ReachMode};
 use super::depth_frame::DepthFrame;
 use super::error::MapError;
 use super::experience::{EventGaussian, ExperienceLayer};
@@ -15,6 +15,7 @@ use super::obstacle::{ObstacleLayer, walk_ray};
 use super::prior::PriorMap;
 use super::projection::{FrameObservation, Projector};
 use super::propagate::{PropagationStats, Propagator};
+use super::reach::ReachLayer;
 use super::snapshot::MapSnapshot;
 
 /// What one update did.
@@ -41,6 +42,8 @@ pub struct CostMapEngine {
     experience: ExperienceLayer,
     labels: LabelTable,
     propagator: Propagator,
+    /// Each hazard cell's reach, with reach on.
+    reach: Option<ReachLayer>,
     hazard_cost: Vec<f32>,
     fused: Vec<f32>,
     inflation: Inflation,
@@ -87,8 +90,19 @@ impl CostMapEngine {
         config.resolution = geometry.resolution;
         config.validate()?;
         let n = geometry.len();
+        let reach = (config.gaussian.reach == ReachMode::On)
+            .then(|| ReachLayer::new(n, geometry.resolution, config.gaussian.max_reach_m));
+        let max_reach_cells = reach.as_ref().map_or(0, ReachLayer::max_cells);
+        let footprint_m =
+            if config.inflation.enabled { config.inflation.inscribed_radius_m } else { 0.0 };
         let mut engine = Self {
-            propagator: Propagator::new(&config.gaussian, geometry.resolution),
+            propagator: Propagator::with_reach(
+                &config.gaussian,
+                geometry.resolution,
+                0.0,
+                max_reach_cells,
+            ),
+            reach,
             obstacle: ObstacleLayer::new(n),
             hazard: HazardLayer::new(n),
             experience: ExperienceLayer::new(n, config.experience.truncation_sigmas),
@@ -97,10 +111,11 @@ impl CostMapEngine {
             fused: dense(n, 0.0),
             inflation: Inflation::new(&config.inflation, geometry.resolution),
             inflated: dense(n, 0.0),
-            footprint_propagator: Propagator::with_footprint(
+            footprint_propagator: Propagator::with_reach(
                 &config.gaussian,
                 geometry.resolution,
-                if config.inflation.enabled { config.inflation.inscribed_radius_m } else { 0.0 },
+                footprint_m,
+                max_reach_cells,
             ),
             footprint_hazard: dense(n, 0.0),
             planning: dense(n, 0.0),
@@ -155,6 +170,11 @@ impl CostMapEngine {
 
     pub fn propagator(&self) -> &Propagator {
         &self.propagator
+    }
+
+    /// Each hazard cell's reach, when the map's Gaussian config has reach on.
+    pub fn reach(&self) -> Option<&ReachLayer> {
+        self.reach.as_ref()
     }
 
     /// Propagated hazard cost in [0, 1].
@@ -253,17 +273,15 @@ impl CostMapEngine {
         obstacle_changed: CellRect,
     ) -> (PropagationStats, CellRect) {
         let (w, h) = (self.geometry.width, self.geometry.height);
+        let hazard_changed = if hazard_changed.is_empty() {
+            hazard_changed
+        } else {
+            hazard_changed.union(&self.update_reach())
+        };
         let cost_region = hazard_changed.expand(self.propagator.max_radius(), w, h);
-        let stats =
-            self.propagator.update(self.hazard.level(), w, h, cost_region, &mut self.hazard_cost);
+        let stats = self.propagate_cost(cost_region);
         let footprint_region = hazard_changed.expand(self.footprint_propagator.max_radius(), w, h);
-        self.footprint_propagator.update(
-            self.hazard.level(),
-            w,
-            h,
-            footprint_region,
-            &mut self.footprint_hazard,
-        );
+        self.propagate_footprint(footprint_region);
         let inflation_region = obstacle_changed.expand(self.inflation.radius(), w, h);
         let obstacle = &self.obstacle;
         self.inflation.update(
@@ -276,6 +294,74 @@ impl CostMapEngine {
         let fuse_region = footprint_region.union(&inflation_region);
         self.fuse(fuse_region);
         (stats, fuse_region)
+    }
+
+    /// Recomputes each cell's reach (reach on); returns the bounds of the cells it changed.
+    fn update_reach(&mut self) -> CellRect {
+        match &mut self.reach {
+            Some(reach) => {
+                reach.update(self.hazard.level(), self.hazard.labels(), self.geometry.width)
+            }
+            None => CellRect::default(),
+        }
+    }
+
+    /// Recomputes the hazard cost inside `rect`.
+    fn propagate_cost(&mut self, rect: CellRect) -> PropagationStats {
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        let levels = self.hazard.level();
+        match &self.reach {
+            Some(reach) => self.propagator.update_reaching(
+                levels,
+                reach.cells(),
+                w,
+                h,
+                rect,
+                &mut self.hazard_cost,
+            ),
+            None => self.propagator.update(levels, w, h, rect, &mut self.hazard_cost),
+        }
+    }
+
+    /// Recomputes the hazard cost under the robot's footprint inside `rect`.
+    fn propagate_footprint(&mut self, rect: CellRect) -> PropagationStats {
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        let levels = self.hazard.level();
+        match &self.reach {
+            Some(reach) => self.footprint_propagator.update_reaching(
+                levels,
+                reach.cells(),
+                w,
+                h,
+                rect,
+                &mut self.footprint_hazard,
+            ),
+            None => {
+                self.footprint_propagator.update(levels, w, h, rect, &mut self.footprint_hazard)
+            }
+        }
+    }
+
+    /// Sets how far the hazard `label` reaches, as its report gives it (`None`: the
+    /// extent of its footprint). Does nothing with reach off. Returns the cells whose
+    /// reach changed.
+    pub fn set_label_reach(&mut self, label: &str, reach_m: Option<f64>) -> CellRect {
+        if self.reach.is_none() {
+            return CellRect::default();
+        }
+        let id = self.labels.intern(label);
+        let changed = match &mut self.reach {
+            Some(reach) => {
+                if reach.set_reported(id, reach_m) {
+                    reach.update(self.hazard.level(), self.hazard.labels(), self.geometry.width)
+                } else {
+                    CellRect::default()
+                }
+            }
+            None => CellRect::default(),
+        };
+        self.refresh(changed, CellRect::default());
+        changed
     }
 
     /// Recomputes fused and planning cost inside `rect`, recording planning changes.
@@ -365,23 +451,12 @@ impl CostMapEngine {
     /// Recomputes the whole map from the layers (what the reference does every frame).
     pub fn rebuild(&mut self) -> PropagationStats {
         let full = self.geometry.full_rect();
-        let stats = self.propagator.update(
-            self.hazard.level(),
-            self.geometry.width,
-            self.geometry.height,
-            full,
-            &mut self.hazard_cost,
-        );
+        self.update_reach();
+        let stats = self.propagate_cost(full);
         let obstacle = &self.obstacle;
         let (w, h) = (self.geometry.width, self.geometry.height);
         self.inflation.update(|i| obstacle.is_occupied(i), w, h, full, &mut self.inflated);
-        self.footprint_propagator.update(
-            self.hazard.level(),
-            w,
-            h,
-            full,
-            &mut self.footprint_hazard,
-        );
+        self.propagate_footprint(full);
         self.fuse(full);
         stats
     }
@@ -433,6 +508,11 @@ impl CostMapEngine {
         shift_grid(&mut self.inflated, w, h, dx, dy, 0.0);
         shift_grid(&mut self.planning, w, h, dx, dy, 0.0);
         shift_grid(&mut self.footprint_hazard, w, h, dx, dy, 0.0);
+        if let Some(reach) = &mut self.reach {
+            shift_grid(&mut reach.cells, w, h, dx, dy, 0);
+        }
+        // A cluster cut by the window's edge has a smaller extent now.
+        let reach_changed = self.update_reach();
         self.change_pending.fill(false);
         self.changed.clear();
         self.recentered = true;
@@ -446,18 +526,19 @@ impl CostMapEngine {
         // Cost near the edges may have come from cells that just left the window, and
         // exposed cells may receive cost from cells that stayed: recompute both bands.
         for rect in shift_dirty_bands(w, h, dx, dy, r) {
-            self.propagator.update(self.hazard.level(), w, h, rect, &mut self.hazard_cost);
+            self.propagate_cost(rect);
             self.fuse(rect);
         }
         let rf = self.footprint_propagator.max_radius();
         for rect in shift_dirty_bands(w, h, dx, dy, rf) {
-            self.footprint_propagator.update(
-                self.hazard.level(),
-                w,
-                h,
-                rect,
-                &mut self.footprint_hazard,
-            );
+            self.propagate_footprint(rect);
+            self.fuse(rect);
+        }
+        if !reach_changed.is_empty() {
+            let rect = reach_changed.expand(r, w, h);
+            self.propagate_cost(rect);
+            let rect = rect.union(&reach_changed.expand(rf, w, h));
+            self.propagate_footprint(rect);
             self.fuse(rect);
         }
         let ri = self.inflation.radius();

@@ -20,11 +20,13 @@ pub mod projection;
 mod projection_bands;
 mod projection_pass;
 pub mod propagate;
+pub mod reach;
 pub mod snapshot;
 
 pub use anxiety::Anxiety;
 pub use config::{
-    ForgettingPolicy, GaussianConfig, HazardConfig, MapConfig, PropagationAlgorithm, SigmaMethod,
+    ForgettingPolicy, GaussianConfig, HazardConfig, MAX_REACH_LIMIT_M, MapConfig,
+    PropagationAlgorithm, ReachMode, SigmaMethod,
 };
 pub use depth_frame::{DepthFrame, DepthPixels, PinholeIntrinsics};
 pub use engine::{CostMapEngine, UpdateSummary};
@@ -35,4 +37,5 @@ pub use hazard::{LabelTable, NO_LABEL};
 pub use inflation::InflationConfig;
 pub use masks::{HazardMasks, MaskedHazard};
 pub use prior::PriorMap;
+pub use reach::ReachLayer;
 pub use snapshot::MapSnapshot;

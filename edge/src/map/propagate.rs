@@ -1,6 +1,8 @@
 //! Gaussian propagation of the anxiety score map into hazard cost, exactly as the
 //! paper: `cost(p) = max_i (a_i/3) exp(-|p-mu_i|^2 / (2 sigma_a^2))`, cut at a number of
 //! sigmas, recomputed only inside a dirty rectangle by kernel stamping or per-level EDT.
+//! With hazard reach each cell's distance is first reduced by its reach `r_i`
+//! ([`super::reach`]): sources are grouped by (level, reach), one kernel or EDT each.
 
 use super::config::{GaussianConfig, PropagationAlgorithm};
 use super::edt::{DistanceTransform, FAR};
@@ -82,15 +84,42 @@ pub struct PropagationStats {
 /// Exact propagation with reusable scratch space.
 #[derive(Debug)]
 pub struct Propagator {
+    config: GaussianConfig,
+    resolution: f64,
+    footprint_m: f64,
+    /// Kernels of reach 0, levels 1..=3.
     kernels: [LevelKernel; 3],
+    /// Kernels of reach `r >= 1` cells at index `(r - 1) * 3 + level - 1`, built when used.
+    reaching: Vec<Option<LevelKernel>>,
+    max_reach_cells: u16,
     algorithm: PropagationAlgorithm,
     edt: DistanceTransform,
     acc: Vec<f32>,
     d2: Vec<u32>,
+    counts: Vec<usize>,
 }
 
 /// Estimated relative cost of one EDT cell visit versus one stamped kernel cell.
 const EDT_CELL_COST: usize = 6;
+
+/// Index of the (level, reach) source class.
+#[inline]
+fn class_of(level: u8, reach: u16) -> usize {
+    usize::from(reach) * 3 + usize::from(level.min(3)) - 1
+}
+
+/// The kernel of a source class; classes beyond reach 0 are built by
+/// `Propagator::ensure_kernel` before any use.
+fn kernel_of<'a>(
+    kernels: &'a [LevelKernel; 3],
+    reaching: &'a [Option<LevelKernel>],
+    class: usize,
+) -> &'a LevelKernel {
+    match class.checked_sub(3) {
+        None => &kernels[class],
+        Some(i) => reaching.get(i).and_then(Option::as_ref).unwrap_or(&kernels[class % 3]),
+    }
+}
 
 impl Propagator {
     pub fn new(config: &GaussianConfig, resolution: f64) -> Self {
@@ -100,6 +129,18 @@ impl Propagator {
     /// Propagation of the cost a robot of radius `footprint_m` centred at each cell
     /// touches: each kernel evaluated at `max(d - footprint, 0)`.
     pub fn with_footprint(config: &GaussianConfig, resolution: f64, footprint_m: f64) -> Self {
+        Self::with_reach(config, resolution, footprint_m, 0)
+    }
+
+    /// Propagation whose sources may reach up to `max_reach_cells` cells (see
+    /// [`update_reaching`](Self::update_reaching)): each kernel is evaluated at
+    /// `max(d - footprint - reach, 0)`.
+    pub fn with_reach(
+        config: &GaussianConfig,
+        resolution: f64,
+        footprint_m: f64,
+        max_reach_cells: u16,
+    ) -> Self {
         let k = |l: u8| {
             LevelKernel::new(
                 l,
@@ -110,11 +151,17 @@ impl Propagator {
             )
         };
         Self {
+            config: *config,
+            resolution,
+            footprint_m,
             kernels: [k(1), k(2), k(3)],
+            reaching: Vec::new(),
+            max_reach_cells,
             algorithm: config.algorithm,
             edt: DistanceTransform::default(),
             acc: Vec::new(),
             d2: Vec::new(),
+            counts: Vec::new(),
         }
     }
 
@@ -122,9 +169,46 @@ impl Propagator {
         &self.kernels
     }
 
-    /// Largest kernel radius in cells: how far a change of one cell reaches.
+    /// Largest kernel radius in cells, with the largest reach: how far a change of one
+    /// cell reaches.
     pub fn max_radius(&self) -> usize {
-        self.kernels.iter().map(|k| k.radius).max().unwrap_or(0)
+        let base = self.kernels.iter().map(|k| k.radius).max().unwrap_or(0);
+        if self.max_reach_cells == 0 {
+            return base;
+        }
+        let widest = (1..=3u8)
+            .map(|l| {
+                self.config.sigma_for_level(l)
+                    * self.config.truncation_sigmas
+                    * (1.0 + TRUNCATION_TOLERANCE)
+            })
+            .fold(0.0, f64::max);
+        let reach_m = self.footprint_m + f64::from(self.max_reach_cells) * self.resolution;
+        base.max(((widest + reach_m) / self.resolution).floor() as usize)
+    }
+
+    fn kernel(&self, class: usize) -> &LevelKernel {
+        kernel_of(&self.kernels, &self.reaching, class)
+    }
+
+    fn ensure_kernel(&mut self, class: usize) {
+        if class < 3 {
+            return;
+        }
+        if self.reaching.len() <= class - 3 {
+            self.reaching.resize(class - 2, None);
+        }
+        if self.reaching[class - 3].is_none() {
+            let level = (class % 3) as u8 + 1;
+            let reach_m = (class / 3) as f64 * self.resolution;
+            self.reaching[class - 3] = Some(LevelKernel::new(
+                level,
+                self.config.sigma_for_level(level),
+                self.config.truncation_sigmas,
+                self.resolution,
+                self.footprint_m + reach_m,
+            ));
+        }
     }
 
     /// Recomputes `cost` (row-major, `width x height`) inside `dirty` from the levels.
@@ -136,26 +220,60 @@ impl Propagator {
         dirty: CellRect,
         cost: &mut [f32],
     ) -> PropagationStats {
+        self.update_inner(levels, None, width, height, dirty, cost)
+    }
+
+    /// As [`update`](Self::update), each cell reaching `reach[i]` cells (cut at the
+    /// propagator's largest reach): its kernel is evaluated at the distance beyond that.
+    pub fn update_reaching(
+        &mut self,
+        levels: &[u8],
+        reach: &[u16],
+        width: usize,
+        height: usize,
+        dirty: CellRect,
+        cost: &mut [f32],
+    ) -> PropagationStats {
+        self.update_inner(levels, Some(reach), width, height, dirty, cost)
+    }
+
+    fn update_inner(
+        &mut self,
+        levels: &[u8],
+        reach: Option<&[u16]>,
+        width: usize,
+        height: usize,
+        dirty: CellRect,
+        cost: &mut [f32],
+    ) -> PropagationStats {
         if dirty.is_empty() {
             return PropagationStats::default();
         }
-        let reach = self.max_radius();
-        let src = dirty.expand(reach, width, height);
-        let mut counts = [0usize; 3];
+        let src = dirty.expand(self.max_radius(), width, height);
+        let max_reach = self.max_reach_cells;
+        let reach_at = |i: usize| reach.map_or(0, |r| r[i].min(max_reach));
+        self.counts.clear();
+        self.counts.resize(3 * (usize::from(max_reach) + 1), 0);
         for y in src.y0..src.y1 {
-            for &l in &levels[y * width + src.x0..y * width + src.x1] {
+            for i in y * width + src.x0..y * width + src.x1 {
+                let l = levels[i];
                 if l > 0 {
-                    counts[usize::from(l.min(3)) - 1] += 1;
+                    self.counts[class_of(l, reach_at(i))] += 1;
                 }
+            }
+        }
+        for class in 0..self.counts.len() {
+            if self.counts[class] > 0 {
+                self.ensure_kernel(class);
             }
         }
         let (dw, dh) = (dirty.width(), dirty.height());
         self.acc.clear();
         self.acc.resize(dw * dh, 0.0);
-        let sources: usize = counts.iter().sum();
-        let stamp_cost: usize = (0..3).map(|i| counts[i] * self.kernels[i].area).sum();
-        let edt_cost: usize =
-            (0..3).filter(|&i| counts[i] > 0).map(|_| (src.area() + dw * dh) * EDT_CELL_COST).sum();
+        let sources: usize = self.counts.iter().sum();
+        let present = || (0..self.counts.len()).filter(|&k| self.counts[k] > 0);
+        let stamp_cost: usize = present().map(|k| self.counts[k] * self.kernel(k).area).sum();
+        let edt_cost: usize = present().count() * (src.area() + dw * dh) * EDT_CELL_COST;
         let use_stamp = match self.algorithm {
             PropagationAlgorithm::Stamp => true,
             PropagationAlgorithm::DistanceTransform => false,
@@ -163,9 +281,9 @@ impl Propagator {
         };
         if sources > 0 {
             if use_stamp {
-                self.stamp(levels, width, src, dirty);
+                self.stamp(levels, reach_at, width, src, dirty);
             } else {
-                self.transform(levels, width, src, dirty, counts);
+                self.transform(levels, reach_at, width, src, dirty);
             }
         }
         for (dy, y) in (dirty.y0..dirty.y1).enumerate() {
@@ -175,15 +293,23 @@ impl Propagator {
         PropagationStats { cells_written: dw * dh, sources, used_stamp: use_stamp }
     }
 
-    fn stamp(&mut self, levels: &[u8], width: usize, src: CellRect, dirty: CellRect) {
+    fn stamp(
+        &mut self,
+        levels: &[u8],
+        reach_at: impl Fn(usize) -> u16,
+        width: usize,
+        src: CellRect,
+        dirty: CellRect,
+    ) {
         let dw = dirty.width();
         for sy in src.y0..src.y1 {
             for sx in src.x0..src.x1 {
-                let l = levels[sy * width + sx];
+                let i = sy * width + sx;
+                let l = levels[i];
                 if l == 0 {
                     continue;
                 }
-                let kernel = &self.kernels[usize::from(l.min(3)) - 1];
+                let kernel = kernel_of(&self.kernels, &self.reaching, class_of(l, reach_at(i)));
                 let r = kernel.radius as i64;
                 for (row_index, row) in kernel.rows.iter().enumerate() {
                     let ty = sy as i64 + row_index as i64 - r;
@@ -211,23 +337,28 @@ impl Propagator {
     fn transform(
         &mut self,
         levels: &[u8],
+        reach_at: impl Fn(usize) -> u16,
         width: usize,
         src: CellRect,
         dirty: CellRect,
-        counts: [usize; 3],
     ) {
         let (dw, dh) = (dirty.width(), dirty.height());
         self.d2.clear();
         self.d2.resize(dw * dh, FAR);
-        for (i, kernel) in self.kernels.iter().enumerate() {
-            if counts[i] == 0 {
+        for class in 0..self.counts.len() {
+            if self.counts[class] == 0 {
                 continue;
             }
-            let level = kernel.level;
+            let level = (class % 3) as u8 + 1;
+            let reach = (class / 3) as u16;
+            let kernel = kernel_of(&self.kernels, &self.reaching, class);
             self.edt.compute(
                 src.width(),
                 src.height(),
-                |x, y| levels[(y + src.y0) * width + x + src.x0] == level,
+                |x, y| {
+                    let i = (y + src.y0) * width + x + src.x0;
+                    levels[i] == level && reach_at(i) == reach
+                },
                 (dirty.x0 - src.x0, dirty.y0 - src.y0),
                 dw,
                 dh,
