@@ -16,7 +16,8 @@ pub struct ExperimentArgs {
     /// Comma-separated built-in scenario names or scenario files.
     #[arg(long, default_value = "danger_sign,dynamic_door,seated_chair")]
     pub scenarios: String,
-    /// Comma-separated methods: geometric, e2map, lac, lac+e2map.
+    /// Comma-separated methods: the paper's geometric, e2map, lac, lac+e2map, and beyond
+    /// it lac-reach, lac-reach+e2map (hazards that reach).
     #[arg(long, default_value = "geometric,e2map,lac,lac+e2map")]
     pub methods: String,
     /// Runs per scenario and method, alternating the scenario's routes.

@@ -192,6 +192,7 @@ pub fn run_once(
     edge.map.inflation.inscribed_radius_m = scenario.robot.radius;
     edge.map.obstacle.online = spec.method.senses_obstacles();
     edge.keyframe.enabled = spec.method.uses_reasoner();
+    spec.method.configure_map(&mut edge.map);
     let start = route.start.position();
     let mut core = EdgeCore::new(edge.clone(), Box::new(LabelImageSegmenter::new()))?;
     let mut map = if spec.method == Method::E2Map {
