@@ -1,7 +1,11 @@
 //! `lac-bench perceive`: milliseconds per 640x480 frame for the sign reader (real
 //! PP-OCR models) and the grounded pipeline (generated Grounding DINO / EdgeSAM test
 //! models), one intra-op thread, against the Python onnxruntime reference on the same
-//! models and inputs. Needs ORT_DYLIB_PATH and the project's Python environment.
+//! models and inputs, and the sign reader's read rate over rendered signs by variation
+//! ([`read_rate`]). Needs ORT_DYLIB_PATH and the project's Python environment.
+
+mod grounded_masks;
+mod read_rate;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -109,6 +113,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         signs["target_ms"] = json!(150);
         cases.push(signs);
     }
+    read_rate::report(&py, &work, &ppocr_dir, json_out)?;
 
     let labels = "red box,blue box,green box";
     let hazards: Vec<HazardQuery> = labels
@@ -123,6 +128,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         ..GroundedConfig::default()
     })?;
     let mut g = time(&mut grounded, &frame(&scene)?, &hazards, frames)?;
+    let masks_baseline = grounded_masks::compare(&mut grounded, &frame(&scene)?, &hazards, frames)?;
     let reference = script(
         &py,
         "reference_grounded.py",
@@ -148,6 +154,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
     g["boxes"] = json!(reference["detections"]);
     g["python_ms_mean"] = json!(python_ms);
     g["rust_over_python"] = json!(g["ms_mean"].as_f64().unwrap_or(f64::NAN) / python_ms);
+    g["masks_against_full_frame"] = masks_baseline;
 
     cases.push(g);
     for case in cases {
@@ -160,6 +167,17 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
             );
             if let Some(p) = case.get("python_ms_mean") {
                 println!("  python onnxruntime reference: {p:.1} ms/frame");
+            }
+            if let Some(b) = case.get("masks_against_full_frame") {
+                let v = |k: &str| b[k].as_f64().unwrap_or(f64::NAN);
+                println!(
+                    "  masks stage: {:.2} ms median, full-frame {:.2} ms ({:.1}x); frame {:.1} ms, full-frame {:.1} ms",
+                    v("masks_ms_median"),
+                    v("full_frame_masks_ms_median"),
+                    v("masks_speedup"),
+                    v("ms_median"),
+                    v("full_frame_ms_median")
+                );
             }
         }
     }
