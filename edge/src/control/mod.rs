@@ -13,6 +13,7 @@ pub mod mppi;
 pub mod noise;
 pub mod path;
 mod rollout;
+mod rollout_scalar;
 
 pub use config::{CriticConfig, MppiConfig, NoiseStd};
 pub use critics::CriticCosts;
@@ -20,3 +21,4 @@ pub use error::ControlError;
 pub use fields::CostGridRef;
 pub use model::{AccelLimits, Command, MotionModel, Pose, RobotState, VelocityLimits};
 pub use mppi::{ControlOutput, CostStats, Mppi};
+pub use rollout::RolloutKernel;

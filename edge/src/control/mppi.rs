@@ -12,7 +12,7 @@ use super::fields::{CostGridRef, CriticFields, FieldParams, PathSeeder};
 use super::model::{ChannelBounds, Command, Pose, RobotState, clamp_to_box, limit_command};
 use super::noise::{CHUNK_SAMPLES, chunk_rng};
 use super::path::{project, rasterize, validate_path};
-use super::rollout::{RolloutPlan, rollout_chunk};
+use super::rollout::{RolloutKernel, RolloutPlan, rollout_chunk};
 
 /// Softmax weights (best sample = 1) below this are left out of the weighted average.
 const NEGLIGIBLE_WEIGHT: f32 = 1e-6;
@@ -74,6 +74,7 @@ pub struct Mppi {
     trajectory: Vec<(f32, f32, f32)>,
     fields: CriticFields,
     pool: Option<rayon::ThreadPool>,
+    kernel: RolloutKernel,
 }
 
 impl std::fmt::Debug for Mppi {
@@ -83,6 +84,7 @@ impl std::fmt::Debug for Mppi {
             .field("seed", &self.seed)
             .field("iteration", &self.iteration)
             .field("previous", &self.previous)
+            .field("kernel", &self.kernel)
             .finish_non_exhaustive()
     }
 }
@@ -121,6 +123,7 @@ impl Mppi {
             trajectory: Vec::with_capacity(t),
             fields: CriticFields::default(),
             pool,
+            kernel: RolloutKernel::default(),
             config,
         })
     }
@@ -135,6 +138,15 @@ impl Mppi {
         self.nominal.iter_mut().for_each(|u| *u = [0.0; 3]);
         self.previous = None;
         self.iteration = 0;
+    }
+
+    /// Chooses the rollout implementation (the results are the same bits either way).
+    pub fn set_rollout_kernel(&mut self, kernel: RolloutKernel) {
+        self.kernel = kernel;
+    }
+
+    pub fn rollout_kernel(&self) -> RolloutKernel {
+        self.kernel
     }
 
     /// The command the next call's limits are measured from.
@@ -259,9 +271,10 @@ impl Mppi {
         let per_sample = cfg.steps * self.channels;
         let (seed, iteration) = (self.seed, self.iteration);
         let fields = &self.fields;
+        let kernel = self.kernel;
         let work = |(chunk, ((controls, costs), hits)): ChunkWork<'_>| {
             let mut rng = chunk_rng(seed, iteration, chunk as u64);
-            rollout_chunk(&plan, fields, &mut rng, controls, costs, hits);
+            rollout_chunk(kernel, &plan, fields, &mut rng, controls, costs, hits);
         };
         if cfg.threads == 1 {
             let controls = self.controls.chunks_mut(CHUNK_SAMPLES * per_sample);

@@ -2,10 +2,46 @@
 //! (controller seed, call number, chunk index), so the sampled noise, and therefore the
 //! command, depends only on the seed and the call sequence, never on the thread count.
 
-use rand::{SeedableRng, rngs::SmallRng};
+use rand::{Rng, SeedableRng, rngs::SmallRng};
+use rand_distr::StandardNormal;
 
 /// Samples per noise stream (and per parallel work item).
 pub const CHUNK_SAMPLES: usize = 32;
+
+/// Samples of one block: a chunk's stream is consumed block by block, and within a block
+/// one hold period at a time, sample by sample, channel by channel (v, then vy for the
+/// holonomic model, then w). Missing samples of a short last block still draw theirs.
+pub(crate) const BLOCK_SAMPLES: usize = 8;
+
+/// Hold periods drawn ahead at a time by [`NoiseWindow::draw`].
+pub(crate) const WINDOW_PERIODS: usize = 16;
+
+/// The next [`WINDOW_PERIODS`] hold periods of a block's noise, laid out
+/// `[period][channel][sample]` so a channel's draws for the block are contiguous.
+pub(crate) struct NoiseWindow {
+    pub draws: [[[f32; BLOCK_SAMPLES]; 3]; WINDOW_PERIODS],
+}
+
+impl NoiseWindow {
+    pub fn new() -> Self {
+        Self { draws: [[[0.0; BLOCK_SAMPLES]; 3]; WINDOW_PERIODS] }
+    }
+
+    /// Draws `periods` (<= [`WINDOW_PERIODS`]) hold periods in stream order; the lateral
+    /// channel only for the holonomic model (it stays 0 otherwise).
+    #[inline(always)]
+    pub fn draw(&mut self, rng: &mut SmallRng, holonomic: bool, periods: usize) {
+        for [v, vy, w] in self.draws.iter_mut().take(periods) {
+            for ((v, vy), w) in v.iter_mut().zip(vy.iter_mut()).zip(w.iter_mut()) {
+                *v = rng.sample(StandardNormal);
+                if holonomic {
+                    *vy = rng.sample(StandardNormal);
+                }
+                *w = rng.sample(StandardNormal);
+            }
+        }
+    }
+}
 
 /// The RNG of chunk `chunk` in call `iteration` of a controller seeded with `seed`.
 pub fn chunk_rng(seed: u64, iteration: u64, chunk: u64) -> SmallRng {
