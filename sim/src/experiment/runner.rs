@@ -84,6 +84,10 @@ pub struct RunResult {
     /// The hazard zone the robot entered after being warned (a failure, like a collision).
     pub entered_hazard_zone: Option<HazardZoneEntry>,
     pub timed_out: bool,
+    /// The edge stopped at the goal as its drifting odometry placed it, but the robot is
+    /// outside the goal tolerance (a failure, not a timeout).
+    #[serde(default)]
+    pub stopped_off_goal: bool,
     pub time_s: f64,
     pub path_length_m: f64,
     /// Smallest footprint clearance to each hazard object (objects that events move).
@@ -223,6 +227,7 @@ pub fn run_once(
     let mut min_clearance: BTreeMap<String, f64> = BTreeMap::new();
     let mut rng = SmallRng::seed_from_u64(spec.seed ^ 0x9e37_79b9_7f4a_7c15);
     let mut perception = RunPerception::new(&config.perception, spec.seed);
+    let mut stopped_off_goal = false;
     let mut pending: Vec<(f64, HazardReport)> = Vec::new();
     let frame_period = 1.0 / config.camera_rate_hz;
     let (mut next_frame, mut seq) = (0.0f64, 0u64);
@@ -269,6 +274,7 @@ pub fn run_once(
                 // With drifting odometry the edge may stop where it only believes the goal is.
                 success = !perception.pose_drifts()
                     || route.is_reached(stepper.robot().pose().position());
+                stopped_off_goal = !success;
                 break;
             }
             next_frame += frame_period;
@@ -368,7 +374,8 @@ pub fn run_once(
         run: spec.run,
         seed: spec.seed,
         success: success && !failed,
-        timed_out: !success && !failed,
+        timed_out: !success && !failed && !stopped_off_goal,
+        stopped_off_goal,
         collision,
         entered_hazard_zone,
         time_s: stepper.time(),

@@ -182,7 +182,7 @@ impl PerceptionProfile {
                 noise_quadratic_per_m: 0.0019,
                 hole_rate: 0.03,
             },
-            odometry: OdometryParams { scale_error_std: 0.02, heading_drift_std_rad_per_m: 0.0087 },
+            odometry: OdometryParams { scale_error_std: 0.02, heading_drift_std_rad_per_m: 0.0017 },
         }
     }
 
