@@ -1,6 +1,9 @@
 //! `lac-bench plan`: D* Lite on an 800x800 cost grid (rooms, walls, hazard blobs) - the
-//! initial plan, and replans after a new 1 m hazard blob appears on the path ahead of the
-//! moving robot - each against A* from scratch (`pathfinding`) on the same graph.
+//! initial plan; replans after a new 1 m hazard blob appears on the path of the moving
+//! robot near it, half-way and near the goal; and a rolling-window recentre with the search
+//! carried across - each against A* from scratch (`pathfinding`) on the same graph and
+//! against our own planner built from scratch. Replans also report the repair alone and
+//! the fresh search in place, the two sides of the planner's fresh-search rule.
 
 use std::time::Instant;
 
@@ -23,6 +26,9 @@ const ADVANCE_CELLS: usize = 8;
 const BLOB_AHEAD_M: f64 = 2.0;
 const BLOB_DIAMETER_M: f64 = 1.0;
 const BLOB_SIGMA_M: f64 = 0.2;
+const RECENTRE_STEPS: usize = 8;
+/// Cells the robot drives along its path between recentres (2 m).
+const RECENTRE_ADVANCE: usize = 40;
 
 /// Path cost for `pathfinding`, ordered with `total_cmp`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,32 +80,33 @@ fn astar(graph: &CostGraph, start: usize, goal: usize) -> (Option<f64>, usize) {
     (result.map(|(_, c)| c.0), expanded)
 }
 
-/// Rooms 8 m apart with 0.2 m walls and 1.2 m doors, and random hazard blobs.
-fn build_world(rng: &mut StdRng) -> Vec<f32> {
-    let mut costs = vec![0.0f32; SIZE * SIZE];
+/// Rooms 8 m apart with 0.2 m walls and 1.2 m doors, and random hazard blobs, on a square
+/// world of `size` cells.
+fn build_world_of(rng: &mut StdRng, size: usize) -> Vec<f32> {
+    let mut costs = vec![0.0f32; size * size];
     let (spacing, thick, door) = (160usize, 4usize, 24usize);
-    for i in (0..=SIZE).step_by(spacing) {
-        let line = i.min(SIZE - thick);
-        for seg in (0..SIZE).step_by(spacing) {
+    for i in (0..=size).step_by(spacing) {
+        let line = i.min(size - thick);
+        for seg in (0..size).step_by(spacing) {
             let gap = seg + thick + rng.random_range(0..spacing - 2 * thick - door);
-            let outer = i == 0 || i == SIZE;
-            for along in seg..(seg + spacing).min(SIZE) {
+            let outer = i == 0 || i == size;
+            for along in seg..(seg + spacing).min(size) {
                 if !outer && (gap..gap + door).contains(&along) {
                     continue;
                 }
                 for t in line..line + thick {
-                    costs[t * SIZE + along] = 1.0; // horizontal wall
-                    costs[along * SIZE + t] = 1.0; // vertical wall
+                    costs[t * size + along] = 1.0; // horizontal wall
+                    costs[along * size + t] = 1.0; // vertical wall
                 }
             }
         }
     }
     for _ in 0..120 {
-        let cx = rng.random_range(0..SIZE);
-        let cy = rng.random_range(0..SIZE);
+        let cx = rng.random_range(0..size);
+        let cy = rng.random_range(0..size);
         let sigma = rng.random_range(0.15..0.6);
         let peak = rng.random_range(0.2f32..0.9);
-        stamp_blob(&mut costs, (cx, cy), sigma, 3.0 * sigma, peak);
+        stamp_blob(&mut costs, size, (cx, cy), sigma, 3.0 * sigma, peak);
     }
     costs
 }
@@ -107,6 +114,7 @@ fn build_world(rng: &mut StdRng) -> Vec<f32> {
 /// Raises costs to `peak x exp(-d^2 / 2 sigma^2)` within `radius_m`; returns the changes.
 fn stamp_blob(
     costs: &mut [f32],
+    size: usize,
     (cx, cy): (usize, usize),
     sigma: f64,
     radius_m: f64,
@@ -114,28 +122,28 @@ fn stamp_blob(
 ) -> Vec<(usize, f32)> {
     let r = (radius_m / RESOLUTION).ceil() as usize;
     let mut changes = Vec::new();
-    for y in cy.saturating_sub(r)..(cy + r + 1).min(SIZE) {
-        for x in cx.saturating_sub(r)..(cx + r + 1).min(SIZE) {
+    for y in cy.saturating_sub(r)..(cy + r + 1).min(size) {
+        for x in cx.saturating_sub(r)..(cx + r + 1).min(size) {
             let d = (x.abs_diff(cx).pow(2) + y.abs_diff(cy).pow(2)) as f64;
             let d = d.sqrt() * RESOLUTION;
             if d > radius_m {
                 continue;
             }
             let value = (f64::from(peak) * (-d * d / (2.0 * sigma * sigma)).exp()) as f32;
-            let cell = &mut costs[y * SIZE + x];
+            let cell = &mut costs[y * size + x];
             if value > *cell {
                 *cell = value;
-                changes.push((y * SIZE + x, value));
+                changes.push((y * size + x, value));
             }
         }
     }
     changes
 }
 
-fn clear_square(costs: &mut [f32], (cx, cy): (usize, usize), r: usize) {
+fn clear_square(costs: &mut [f32], size: usize, (cx, cy): (usize, usize), r: usize) {
     for y in cy - r..=cy + r {
         for x in cx - r..=cx + r {
-            costs[y * SIZE + x] = 0.0;
+            costs[y * size + x] = 0.0;
         }
     }
 }
@@ -158,6 +166,8 @@ struct Samples {
     ours_ms: Vec<f64>,
     astar_ms: Vec<f64>,
     scratch_ms: Vec<f64>,
+    repair_ms: Vec<f64>,
+    fresh_in_place_ms: Vec<f64>,
     expanded: Vec<f64>,
     astar_expanded: Vec<f64>,
     changed_cells: Vec<f64>,
@@ -193,8 +203,14 @@ impl Samples {
             "costs_agree": self.max_rel_err <= 1e-9,
         });
         if !self.scratch_ms.is_empty() {
-            out["ours_from_scratch_ms"] = round(median(&mut self.scratch_ms)).into();
+            let scratch = median(&mut self.scratch_ms);
+            out["ours_from_scratch_ms"] = round(scratch).into();
+            out["speedup_vs_scratch"] = round(scratch / ours).into();
             out["changed_cells"] = median(&mut self.changed_cells).into();
+        }
+        if !self.repair_ms.is_empty() {
+            out["repair_only_ms"] = round(median(&mut self.repair_ms)).into();
+            out["fresh_in_place_ms"] = round(median(&mut self.fresh_in_place_ms)).into();
         }
         if json {
             println!("{out}");
@@ -217,10 +233,10 @@ pub fn run(json: bool) -> anyhow::Result<()> {
     let mut rng = StdRng::seed_from_u64(SEED);
     let geometry = GridGeometry::new(SIZE, SIZE, RESOLUTION, 0.0, 0.0);
     let config = PlannerConfig::default();
-    let mut world = build_world(&mut rng);
+    let mut world = build_world_of(&mut rng, SIZE);
     let (start, goal) = ((20, 20), (SIZE - 21, SIZE - 21));
-    clear_square(&mut world, start, 3);
-    clear_square(&mut world, goal, 3);
+    clear_square(&mut world, SIZE, start, 3);
+    clear_square(&mut world, SIZE, goal, 3);
     let index = |(x, y): (usize, usize)| y * SIZE + x;
 
     // Initial plan: D* Lite (allocation + search + path) vs A* on a prebuilt graph.
@@ -242,7 +258,8 @@ pub fn run(json: bool) -> anyhow::Result<()> {
     }
     initial.print("initial", json);
 
-    for (case, ahead_fraction) in [("replan_near", None), ("replan_mid", Some(0.5))] {
+    let cases = [("replan_near", None), ("replan_mid", Some(0.5)), ("replan_far", Some(0.9))];
+    for (case, ahead_fraction) in cases {
         let mut world = world.clone();
         let mut planner = DStarLite::new(geometry, &world, start, goal, config)?;
         planner.compute();
@@ -258,7 +275,25 @@ pub fn run(json: bool) -> anyhow::Result<()> {
             }
             let robot = path[ADVANCE_CELLS];
             let centre = path[ADVANCE_CELLS + ahead_cells];
-            let changes = stamp_blob(&mut world, centre, BLOB_SIGMA_M, BLOB_DIAMETER_M / 2.0, 1.0);
+            let changes =
+                stamp_blob(&mut world, SIZE, centre, BLOB_SIGMA_M, BLOB_DIAMETER_M / 2.0, 1.0);
+
+            // The two sides of the fresh-search rule, on copies of the same state.
+            for (fraction, out) in
+                [(0.0, &mut samples.repair_ms), (f64::INFINITY, &mut samples.fresh_in_place_ms)]
+            {
+                let mut copy = planner.clone();
+                copy.set_fresh_fraction(fraction);
+                let t = Instant::now();
+                copy.move_start(robot)?;
+                copy.update_costs(&changes)?;
+                let side = copy.compute();
+                let _ = copy.path();
+                out.push(ms(t));
+                if side.cost().is_none() {
+                    bail!("{case}: a side of the fresh-search rule found no path");
+                }
+            }
 
             let t = Instant::now();
             planner.move_start(robot)?;
@@ -292,5 +327,81 @@ pub fn run(json: bool) -> anyhow::Result<()> {
         }
         samples.print(case, json);
     }
+    recentre(json, &config)
+}
+
+/// The rolling window recentres as the robot drives: the window (800x800) over a larger
+/// world follows the robot, moving by its displacement after every [`RECENTRE_ADVANCE`]
+/// cells (about the map's 2 m recentre distance), and the planner follows with
+/// `shift_window`, against a new planner on the shifted window and A* on it.
+fn recentre(json: bool, config: &PlannerConfig) -> anyhow::Result<()> {
+    let mut rng = StdRng::seed_from_u64(SEED + 1);
+    let margin = RECENTRE_ADVANCE * (RECENTRE_STEPS + 1);
+    let big = SIZE + 2 * margin;
+    let mut world = build_world_of(&mut rng, big);
+    let (start, goal) = ((60, 60), (SIZE - 21, SIZE - 21));
+    clear_square(&mut world, big, (start.0 + margin, start.1 + margin), 3);
+    clear_square(&mut world, big, (goal.0 + margin, goal.1 + margin), 3);
+    let window = |(ox, oy): (usize, usize)| {
+        let mut out = Vec::with_capacity(SIZE * SIZE);
+        for y in 0..SIZE {
+            let row = (y + oy) * big + ox;
+            out.extend_from_slice(&world[row..row + SIZE]);
+        }
+        out
+    };
+    let geometry = |(ox, oy): (usize, usize)| {
+        GridGeometry::new(SIZE, SIZE, RESOLUTION, ox as f64 * RESOLUTION, oy as f64 * RESOLUTION)
+    };
+    let index = |(x, y): (usize, usize)| y * SIZE + x;
+    let mut offset = (margin, margin);
+    let mut planner = DStarLite::new(geometry(offset), &window(offset), start, goal, *config)?;
+    planner.compute();
+    let mut samples = Samples::default();
+    for _ in 0..RECENTRE_STEPS {
+        let Some(path) = planner.path() else { bail!("recentre: the drive lost its path") };
+        let Some(&(rx, ry)) = path.get(RECENTRE_ADVANCE) else { break };
+        // The window moves so the robot is back where it started in the window.
+        let (dx, dy) = (rx as i64 - start.0 as i64, ry as i64 - start.1 as i64);
+        offset = ((offset.0 as i64 + dx) as usize, (offset.1 as i64 + dy) as usize);
+        let (gx, gy) = planner.goal();
+        let (gx, gy) = (gx as i64 - dx, gy as i64 - dy);
+        if gx < 0 || gy < 0 || gx >= SIZE as i64 || gy >= SIZE as i64 {
+            break;
+        }
+        let (robot, goal) = (start, (gx as usize, gy as usize));
+        let costs = window(offset);
+
+        let t = Instant::now();
+        let changed = planner.shift_window((dx, dy), &costs)?;
+        planner.move_start(robot)?;
+        let outcome = planner.compute();
+        let carried = planner.path();
+        samples.ours_ms.push(ms(t));
+        if carried.is_none() {
+            bail!("recentre: the carried planner found no path");
+        }
+
+        let graph = CostGraph::new(geometry(offset), &costs, config)?;
+        let t = Instant::now();
+        let (astar_cost, astar_expanded) = astar(&graph, index(robot), index(goal));
+        samples.astar_ms.push(ms(t));
+
+        let t = Instant::now();
+        let mut fresh = DStarLite::new(geometry(offset), &costs, robot, goal, *config)?;
+        let fresh_outcome = fresh.compute();
+        let _ = fresh.path();
+        samples.scratch_ms.push(ms(t));
+
+        samples.expanded.push(outcome.expanded() as f64);
+        samples.astar_expanded.push(astar_expanded as f64);
+        samples.changed_cells.push(changed as f64);
+        samples.agree(outcome.cost(), astar_cost)?;
+        samples.agree(outcome.cost(), fresh_outcome.cost())?;
+    }
+    if samples.ours_ms.is_empty() {
+        bail!("recentre: no window shift was measured");
+    }
+    samples.print("recentre", json);
     Ok(())
 }
