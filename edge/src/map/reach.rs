@@ -1,7 +1,7 @@
 //! Hazard reach: how far each hazard cell's object can move before its cost falls off.
-//! A hazard's reach is the `reach_m` its report gives, else the extent of its footprint
-//! (the diameter of its 8-connected cluster of same-label cells, plus one cell), cut at
-//! `max_reach_m` and rounded to whole cells.
+//! A hazard's reach is the one set for its label (`CostMapEngine::set_label_reach`), else
+//! the extent of its footprint (the diameter of its 8-connected cluster of same-label
+//! cells, plus one cell), cut at `max_reach_m` and rounded to whole cells.
 //!
 //! The extent covers every motion that keeps some point of the object inside the
 //! footprint it had: a door leaf swinging about its hinge, a chair turning about its
