@@ -1,6 +1,8 @@
 //! `lac-bench frame`: the whole edge core per 640x480 frame (label-image segmentation,
 //! map update, plan step, control step) on an 800x800 map while the robot walks towards
-//! three hazards; prints median and p99 milliseconds.
+//! three hazards; prints median and p99 milliseconds of the whole call and p50, p90, p99
+//! and max of each stage the core records (`segment`, `map`, `recentre`, `plan`,
+//! `control`, `total`).
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -24,6 +26,7 @@ fn pose3(iso: &Isometry3<f64>) -> Pose3 {
 }
 
 pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
+    anyhow::ensure!(frames > 0, "--frames must be at least 1");
     let (w, h) = (640u32, 480u32);
     let k = (525.0, 525.0, 319.5, 239.5);
     let mut config = EdgeConfig::default();
@@ -111,14 +114,20 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
             stages.entry(stage).or_default().push(ms);
         }
     }
-    let pct = |v: &mut Vec<f64>, p: usize| {
-        v.sort_by(f64::total_cmp);
-        v[(v.len() * p / 100).min(v.len() - 1)]
-    };
-    let median = pct(&mut times, 50);
-    let p99 = pct(&mut times, 99);
+    let median = percentile(&mut times, 50);
+    let p99 = percentile(&mut times, 99);
+    // In the order a frame goes through them; stages the core may add later come last.
+    let order = ["segment", "map", "recentre", "plan", "control", "total"];
+    let rank = |k: &str| order.iter().position(|o| *o == k).unwrap_or(order.len());
+    let mut stage_figures: Vec<(String, StageFigures)> =
+        stages.iter_mut().map(|(k, v)| (k.clone(), StageFigures::of(v))).collect();
+    stage_figures.sort_by_key(|(k, _)| rank(k));
     let stage_medians: serde_json::Map<String, serde_json::Value> =
-        stages.iter_mut().map(|(k, v)| (k.clone(), json!(pct(v, 50)))).collect();
+        stage_figures.iter().map(|(k, f)| (k.clone(), json!(f.p50))).collect();
+    let stage_percentiles: serde_json::Map<String, serde_json::Value> = stage_figures
+        .iter()
+        .map(|(k, f)| (k.clone(), json!({"p50": f.p50, "p90": f.p90, "p99": f.p99, "max": f.max})))
+        .collect();
     let row = json!({
         "case": "edge-core-frame",
         "image": format!("{w}x{h}"),
@@ -127,6 +136,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         "median_ms": median,
         "p99_ms": p99,
         "stage_median_ms": stage_medians,
+        "stage_ms": stage_percentiles,
         "frames_over_33ms": recenters_or_spikes,
         "hazard_cells": core.map().map(|m| m.hazard().count()).unwrap_or(0),
     });
@@ -136,6 +146,37 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         println!(
             "edge core per 640x480 frame: median {median:.2} ms, p99 {p99:.2} ms over {frames} frames"
         );
+        for (stage, f) in &stage_figures {
+            println!(
+                "  {stage:<9} p50 {:7.3} ms  p90 {:7.3} ms  p99 {:7.3} ms  max {:7.3} ms",
+                f.p50, f.p90, f.p99, f.max
+            );
+        }
     }
     Ok(())
+}
+
+/// The `p`-th percentile (nearest rank, `v[len * p / 100]`) of a non-empty series.
+fn percentile(v: &mut [f64], p: usize) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[(v.len() * p / 100).min(v.len() - 1)]
+}
+
+/// One stage's milliseconds over the timed frames.
+struct StageFigures {
+    p50: f64,
+    p90: f64,
+    p99: f64,
+    max: f64,
+}
+
+impl StageFigures {
+    fn of(v: &mut [f64]) -> Self {
+        Self {
+            p50: percentile(v, 50),
+            p90: percentile(v, 90),
+            p99: percentile(v, 99),
+            max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
 }
