@@ -1,6 +1,7 @@
 //! End-to-end runs of the simulated experiment: LaC gets through each of the paper's
 //! scenarios, the reactive geometric map is hit by the opening door, the posterior
-//! baseline learns after its first encounter, and a seed reproduces a result exactly.
+//! baseline learns after its first encounter (a collision or a near miss), and a seed
+//! reproduces a result exactly.
 
 use lac_reason::{OracleSettings, SceneOracle};
 use lac_sim::Scenario;
@@ -33,14 +34,24 @@ fn lac_avoids_every_scenario_hazard_and_geometric_meets_the_door() {
 }
 
 #[test]
-fn e2map_learns_from_its_first_collision() {
+fn e2map_learns_from_its_first_encounter() {
     let door = [Scenario::builtin("dynamic_door").unwrap()];
-    let result =
-        run_experiment(&door, &[Method::E2Map], 3, 3, &RunConfig::default(), &oracle()).unwrap();
+    let config = RunConfig::default();
+    let result = run_experiment(&door, &[Method::E2Map], 3, 3, &config, &oracle()).unwrap();
+    // No cost before the event: the first run drives along the door and the swinging
+    // leaf hits it or misses it by less than the near-miss clearance; either is an
+    // experience.
     let first = &result.runs[0];
-    assert!(first.collision.is_some(), "no cost before the event: the first run fails");
+    let door_clearance = first.min_clearance_m["door"];
+    assert!(
+        first.collision.is_some() || door_clearance < config.e2map.near_miss_clearance_m,
+        "the first run meets the door: {door_clearance}"
+    );
     assert!(first.experience_added > 0);
-    assert!(result.runs[1..].iter().any(|r| r.success), "later runs use the experience");
+    assert!(result.runs[1..].iter().all(|r| r.success), "later runs use the experience");
+    for r in &result.runs[1..] {
+        assert!(r.min_clearance_m["door"] > 0.3, "{}: keeps its distance", r.route);
+    }
 }
 
 #[test]
