@@ -68,7 +68,7 @@ fn logits(image: &SamImage, low_w: usize, low_h: usize, spec: &Logits, threshold
             let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
             let d = (x - x0).min(x1 - x).min(y - y0).min(y1 - y) as f32;
             let mut v = d - spec.margin + spec.noise * noise.signed();
-            if spec.special_every > 0 && noise.next() % spec.special_every == 0 {
+            if spec.special_every > 0 && noise.next().is_multiple_of(spec.special_every) {
                 v = match noise.next() % 9 {
                     0 | 1 => threshold,
                     2 => f32::from_bits(threshold.to_bits().wrapping_add(1)),
@@ -205,7 +205,8 @@ proptest! {
             boxes.iter().map(|(spec, _, _)| logits(&image, low_w, low_h, spec, threshold)).collect();
         let mut up = MaskUpsampler::new(low_w, low_h, &image, threshold).unwrap();
         let ours = label_masks(&mut up, &detections, &masks, 4).unwrap();
-        let (ref_boxes, ref_labels) = reference_label_masks(&image, threshold, &detections, &masks, 4);
+        let reference = reference_label_masks(&image, threshold, &detections, &masks, 4);
+        let (ref_boxes, ref_labels) = (reference.boxes, reference.labels);
         prop_assert_eq!(ours.boxes.len(), ref_boxes.len());
         for (crop, reference) in ours.boxes.iter().zip(&ref_boxes) {
             prop_assert!(crop.to_frame() == *reference);
@@ -293,9 +294,9 @@ fn generated_models_give_the_full_frame_masks() {
         );
     }
     let lows: Vec<BoxMask> = ours.box_masks.iter().map(|(low, _)| low.clone()).collect();
-    let (_, ref_labels) =
+    let reference =
         reference_label_masks(sam_image, threshold, &ours.detections, &lows, labels.len());
-    assert_eq!(ours.label_masks, ref_labels);
+    assert_eq!(ours.label_masks, reference.labels);
 
     // The full-frame path inside the segmenter gives the same output.
     seg.use_full_frame_masks(true);

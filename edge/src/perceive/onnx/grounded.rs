@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::edge_sam::{BoxMask, EdgeSam, SamImage};
 use super::grounding_dino::{Caption, Detection, DinoImage, GroundingDino, decode_detections, nms};
-use super::label_masks::{LabelMasks, label_masks, reference_label_masks};
+use super::label_masks::{FullFrameMasks, LabelMasks, label_masks, reference_label_masks};
 use super::manifest::GroundedManifest;
 use super::mask_upsample::{MaskCrop, MaskUpsampler, PixelRect};
 use super::runtime::RuntimeConfig;
@@ -120,7 +120,7 @@ impl GroundedSegmenter {
     ) -> Result<LabelMasks, PerceiveError> {
         let threshold = self.sam.manifest().mask_threshold;
         if self.full_frame_masks {
-            let (boxes, labels) =
+            let FullFrameMasks { boxes, labels } =
                 reference_label_masks(sam_in, threshold, detections, lows, labels);
             let (w, h) = (sam_in.frame_w, sam_in.frame_h);
             let rect = PixelRect { x0: 0, y0: 0, x1: w, y1: h };

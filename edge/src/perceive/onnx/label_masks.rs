@@ -40,6 +40,14 @@ pub fn label_masks(
     Ok(out)
 }
 
+/// [`LabelMasks`] with every box mask over the whole frame.
+#[doc(hidden)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct FullFrameMasks {
+    pub boxes: Vec<Vec<u8>>,
+    pub labels: Vec<(Vec<u8>, f64)>,
+}
+
 /// Per box its full-frame mask, per label the union and best score: the definition
 /// [`label_masks`] is checked against, and the baseline of `lac-bench perceive`.
 #[doc(hidden)]
@@ -49,7 +57,7 @@ pub fn reference_label_masks(
     detections: &[Detection],
     masks: &[BoxMask],
     labels: usize,
-) -> (Vec<Vec<u8>>, Vec<(Vec<u8>, f64)>) {
+) -> FullFrameMasks {
     let mut label_masks: Vec<(Vec<u8>, f64)> = (0..labels).map(|_| (Vec::new(), 0.0)).collect();
     let mut box_masks = Vec::with_capacity(masks.len());
     for (d, low) in detections.iter().zip(masks) {
@@ -69,5 +77,5 @@ pub fn reference_label_masks(
             *mask = vec![0; image.frame_w * image.frame_h];
         }
     }
-    (box_masks, label_masks)
+    FullFrameMasks { boxes: box_masks, labels: label_masks }
 }

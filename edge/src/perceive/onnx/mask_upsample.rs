@@ -106,6 +106,9 @@ pub enum MaskUpsampleError {
     Shape { got_w: usize, got_h: usize, len: usize, want_w: usize, want_h: usize },
 }
 
+/// First and last index, inclusive.
+type Span = (usize, usize);
+
 /// One resize along one axis: for each output, its two source samples and weights, with
 /// the left weight `rest = 1 - frac` computed as the reference computes it.
 #[derive(Debug, Clone)]
@@ -283,12 +286,11 @@ impl MaskUpsampler {
 
     /// Column and row spans (inclusive) of the logits above the activity bound among those
     /// some frame pixel reads.
-    #[allow(clippy::type_complexity)]
-    fn active_logits(&self, logits: &[f32]) -> Option<((usize, usize), (usize, usize))> {
+    fn active_logits(&self, logits: &[f32]) -> Option<(Span, Span)> {
         let bound = self.active_above;
         let (read_w, read_h) = (self.xs.logits_read(), self.ys.logits_read());
-        let mut cols: Option<(usize, usize)> = None;
-        let mut rows: Option<(usize, usize)> = None;
+        let mut cols: Option<Span> = None;
+        let mut rows: Option<Span> = None;
         for (y, line) in logits.chunks_exact(self.low_w).take(read_h).enumerate() {
             let line = &line[..read_w];
             if !line.iter().fold(false, |any, &v| any | (v > bound)) {
