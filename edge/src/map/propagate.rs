@@ -255,8 +255,8 @@ impl Propagator {
         self.counts.clear();
         self.counts.resize(3 * (usize::from(max_reach) + 1), 0);
         for y in src.y0..src.y1 {
-            for i in y * width + src.x0..y * width + src.x1 {
-                let l = levels[i];
+            let row = y * width + src.x0..y * width + src.x1;
+            for (i, &l) in row.clone().zip(&levels[row]) {
                 if l > 0 {
                     self.counts[class_of(l, reach_at(i))] += 1;
                 }
