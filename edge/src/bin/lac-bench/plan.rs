@@ -336,7 +336,8 @@ pub fn run(json: bool) -> anyhow::Result<()> {
 /// `shift_window`, against a new planner on the shifted window and A* on it.
 fn recentre(json: bool, config: &PlannerConfig) -> anyhow::Result<()> {
     let mut rng = StdRng::seed_from_u64(SEED + 1);
-    let margin = RECENTRE_ADVANCE * (RECENTRE_STEPS + 1);
+    // A whole number of rooms (160 cells), so the first window cuts no room off its doors.
+    let margin = (RECENTRE_ADVANCE * (RECENTRE_STEPS + 1)).div_ceil(160) * 160;
     let big = SIZE + 2 * margin;
     let mut world = build_world_of(&mut rng, big);
     let (start, goal) = ((60, 60), (SIZE - 21, SIZE - 21));
@@ -359,7 +360,8 @@ fn recentre(json: bool, config: &PlannerConfig) -> anyhow::Result<()> {
     planner.compute();
     let mut samples = Samples::default();
     for _ in 0..RECENTRE_STEPS {
-        let Some(path) = planner.path() else { bail!("recentre: the drive lost its path") };
+        // A later window may cut a room off its doors; the drive ends there.
+        let Some(path) = planner.path() else { break };
         let Some(&(rx, ry)) = path.get(RECENTRE_ADVANCE) else { break };
         // The window moves so the robot is back where it started in the window.
         let (dx, dy) = (rx as i64 - start.0 as i64, ry as i64 - start.1 as i64);
