@@ -30,8 +30,7 @@ fn perfect_reports_every_hazard_in_view_and_nothing_else() {
 #[test]
 fn realistic_runs_and_records_precision_and_recall() {
     let scenario = [Scenario::builtin("dynamic_door").unwrap()];
-    let mut config = RunConfig::default();
-    config.perception = PerceptionProfile::realistic();
+    let config = RunConfig { perception: PerceptionProfile::realistic(), ..Default::default() };
     let result = run_experiment(&scenario, &[Method::Lac], 2, 3, &config, &oracle()).unwrap();
     let (mut tp, mut fp, mut fn_) = (0, 0, 0);
     for run in &result.runs {
