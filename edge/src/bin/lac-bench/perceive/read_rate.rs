@@ -43,7 +43,7 @@ fn variations() -> Vec<(&'static str, String, Value)> {
             out.push(("font", face.to_string(), json!({"font": path.display().to_string()})));
         }
     }
-    for size in [24, 28, 56] {
+    for size in [18, 24, 28, 56] {
         out.push(("size", format!("{size} px"), json!({"size": size})));
     }
     for (name, ink, board) in [
@@ -57,10 +57,12 @@ fn variations() -> Vec<(&'static str, String, Value)> {
     for degrees in [-10.0, -5.0, 5.0, 10.0] {
         out.push(("rotation", format!("{degrees} deg"), json!({"rotate": degrees})));
     }
-    for radius in [1.0, 1.5, 2.0] {
+    for radius in [1.0, 1.5, 2.0, 3.0] {
         out.push(("blur", format!("radius {radius}"), json!({"blur": radius})));
     }
-    out.push(("jpeg", "quality 60".to_string(), json!({"jpeg": 60})));
+    for quality in [60, 30] {
+        out.push(("jpeg", format!("quality {quality}"), json!({"jpeg": quality})));
+    }
     out.push((
         "combined",
         "rotated 10, blur 1, jpeg 60".to_string(),
@@ -209,18 +211,18 @@ pub fn report(python: &Path, work: &Path, ppocr: &Path, json_out: bool) -> anyho
     let pct = |v: &Value| v.as_f64().map_or("-".to_string(), |r| format!("{:.0}%", 100.0 * r));
     println!("text-signs read rate (rendered signs, real PP-OCR models):");
     println!(
-        "  {:<36} {:>5} {:>6} {:>11} {:>11}",
+        "  {:<40} {:>5} {:>6} {:>11} {:>11}",
         "variation", "signs", "read", "whole-word", "exact text"
     );
     for row in &rows {
         println!(
-            "  {:<36} {:>5} {:>6} {:>11} {:>11}",
+            "  {:<40} {:>5} {:>6} {:>11} {:>11}",
             format!(
                 "{}: {}",
                 row["axis"].as_str().unwrap_or(""),
                 row["variation"].as_str().unwrap_or("")
             ),
-            row["hazard_signs"],
+            row["hazard_signs"].as_u64().unwrap_or(0),
             pct(&row["read_rate"]),
             pct(&row["whole_word_read_rate"]),
             pct(&row["exact_text_rate"]),
@@ -228,9 +230,9 @@ pub fn report(python: &Path, work: &Path, ppocr: &Path, json_out: bool) -> anyho
     }
     let all = overall.json();
     println!(
-        "  {:<36} {:>5} {:>6} {:>11} {:>11}",
+        "  {:<40} {:>5} {:>6} {:>11} {:>11}",
         "all",
-        all["hazard_signs"],
+        all["hazard_signs"].as_u64().unwrap_or(0),
         pct(&all["read_rate"]),
         pct(&all["whole_word_read_rate"]),
         pct(&all["exact_text_rate"]),
