@@ -1,9 +1,11 @@
 //! `lac-bench perceive`: milliseconds per 640x480 frame for the sign reader (real
 //! PP-OCR models) and the grounded pipeline (generated Grounding DINO / EdgeSAM test
 //! models), one intra-op thread, against the Python onnxruntime reference on the same
-//! models and inputs. Needs ORT_DYLIB_PATH and the project's Python environment.
+//! models and inputs, and the sign reader's read rate over rendered signs by variation
+//! ([`read_rate`]). Needs ORT_DYLIB_PATH and the project's Python environment.
 
 mod grounded_masks;
+mod read_rate;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -111,6 +113,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         signs["target_ms"] = json!(150);
         cases.push(signs);
     }
+    read_rate::report(&py, &work, &ppocr_dir, json_out)?;
 
     let labels = "red box,blue box,green box";
     let hazards: Vec<HazardQuery> = labels
