@@ -200,7 +200,7 @@ fn events_are_recorded_with_the_clearance_to_what_they_change() {
         }
     }
     let fired_x = fired_x.expect("the line at x = 5 was crossed");
-    assert!(fired_x >= 5.0 && fired_x < 5.011);
+    assert!((5.0..5.011).contains(&fired_x));
     let end_x = st.robot().pose().x;
     assert!((end_x - (closed_form_x(11.0) + 0.125)).abs() < 0.011, "rest at {end_x}");
     let records: Vec<_> = st.event_records().cloned().collect();
