@@ -54,7 +54,7 @@ pub struct GroundedOutput {
     /// After thresholds and NMS, in descending score.
     pub detections: Vec<Detection>,
     pub sam_image: Option<SamImage>,
-    /// Decoder answer and frame mask per detection.
+    /// Decoder answer and frame mask (held as its rectangle) per detection.
     pub box_masks: Vec<(BoxMask, MaskCrop)>,
     /// Per caption label: the union mask and the best box score (0 when not found).
     pub label_masks: Vec<(Vec<u8>, f64)>,
