@@ -153,6 +153,35 @@ impl GridGeometry {
     }
 }
 
+/// Moves a row-major grid so that new `(x, y)` holds old `(x + dx, y + dy)`: one
+/// memmove of the whole array by `dy * w + dx`, then the cells that came from outside
+/// the window (exposed rows and columns) are filled.
+pub fn shift_grid<T: Copy>(data: &mut [T], w: usize, h: usize, dx: i64, dy: i64, fill: T) {
+    let (wi, hi) = (w as i64, h as i64);
+    if dx.abs() >= wi || dy.abs() >= hi {
+        data.fill(fill);
+        return;
+    }
+    let n = data.len() as i64;
+    let k = dy * wi + dx;
+    if k > 0 {
+        data.copy_within(k as usize.., 0);
+    } else if k < 0 {
+        data.copy_within(..(n + k) as usize, (-k) as usize);
+    }
+    if dy > 0 {
+        data[((hi - dy) * wi) as usize..].fill(fill);
+    } else if dy < 0 {
+        data[..((-dy) * wi) as usize].fill(fill);
+    }
+    if dx != 0 {
+        let (x0, x1) = if dx > 0 { (wi - dx, wi) } else { (0, -dx) };
+        for row in data.chunks_exact_mut(w) {
+            row[x0 as usize..x1 as usize].fill(fill);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,5 +208,32 @@ mod tests {
         assert_eq!(a.union(&b), CellRect::new(2, 1, 11, 4));
         assert_eq!(a.expand(5, 8, 100), CellRect::new(0, 0, 8, 9));
         assert_eq!(CellRect::default().union(&a), a);
+    }
+
+    #[test]
+    fn shift_grid_matches_direct_indexing() {
+        let (w, h) = (7usize, 5usize);
+        for dx in -8..=8i64 {
+            for dy in -6..=6i64 {
+                let old: Vec<i32> = (0..(w * h) as i32).collect();
+                let mut new = old.clone();
+                shift_grid(&mut new, w, h, dx, dy, -1);
+                for y in 0..h as i64 {
+                    for x in 0..w as i64 {
+                        let (sx, sy) = (x + dx, y + dy);
+                        let expect = if sx >= 0 && sy >= 0 && sx < w as i64 && sy < h as i64 {
+                            old[(sy * w as i64 + sx) as usize]
+                        } else {
+                            -1
+                        };
+                        assert_eq!(
+                            new[(y * w as i64 + x) as usize],
+                            expect,
+                            "dx {dx} dy {dy} at {x},{y}"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

@@ -253,7 +253,7 @@ impl CostGraph {
     /// from outside the grid become impassable.
     pub(crate) fn translate(&mut self, dx: i64, dy: i64) {
         let (w, h) = (self.geometry.width, self.geometry.height);
-        super::shift::translate_grid(&mut self.cells, w, h, dx, dy, f32::INFINITY);
+        crate::map::grid::shift_grid(&mut self.cells, w, h, dx, dy, f32::INFINITY);
     }
 
     /// The configured lethal threshold.

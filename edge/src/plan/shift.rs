@@ -4,6 +4,7 @@
 
 use super::PlanError;
 use super::dstar_lite::DStarLite;
+use crate::map::grid::shift_grid;
 
 impl DStarLite {
     /// Follows a window shift: new cell `(x, y)` is old cell `(x + dx, y + dy)` (the map
@@ -75,8 +76,8 @@ impl DStarLite {
         self.apply_effective(&leaving);
         self.rises.truncate(rises);
 
-        translate_grid(&mut self.g, w, h, dx, dy, f64::INFINITY);
-        translate_grid(&mut self.rhs, w, h, dx, dy, f64::INFINITY);
+        shift_grid(&mut self.g, w, h, dx, dy, f64::INFINITY);
+        shift_grid(&mut self.rhs, w, h, dx, dy, f64::INFINITY);
         self.graph.translate(dx, dy);
         self.queue.remap(|i| {
             let (x, y) = (i % w, i / w);
@@ -108,65 +109,5 @@ impl DStarLite {
         self.graph.set_geometry(next);
         self.apply_effective(&changes);
         Ok(changes.len())
-    }
-}
-
-/// Moves a row-major grid so that new `(x, y)` holds old `(x + dx, y + dy)`; cells that come
-/// from outside the grid get `fill`.
-pub(super) fn translate_grid<T: Copy>(
-    data: &mut [T],
-    w: usize,
-    h: usize,
-    dx: i64,
-    dy: i64,
-    fill: T,
-) {
-    let (wi, hi) = (w as i64, h as i64);
-    if dx.abs() >= wi || dy.abs() >= hi {
-        data.fill(fill);
-        return;
-    }
-    let n = data.len() as i64;
-    let k = dy * wi + dx;
-    if k > 0 {
-        data.copy_within(k as usize.., 0);
-    } else if k < 0 {
-        data.copy_within(..(n + k) as usize, (-k) as usize);
-    }
-    if dy > 0 {
-        data[((hi - dy) * wi) as usize..].fill(fill);
-    } else if dy < 0 {
-        data[..((-dy) * wi) as usize].fill(fill);
-    }
-    if dx != 0 {
-        let (x0, x1) = if dx > 0 { (wi - dx, wi) } else { (0, -dx) };
-        for row in data.chunks_exact_mut(w) {
-            row[x0 as usize..x1 as usize].fill(fill);
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::translate_grid;
-
-    #[test]
-    fn translation_matches_direct_indexing() {
-        let (w, h) = (6usize, 4usize);
-        for dx in -7..=7i64 {
-            for dy in -5..=5i64 {
-                let old: Vec<i32> = (0..(w * h) as i32).collect();
-                let mut new = old.clone();
-                translate_grid(&mut new, w, h, dx, dy, -1);
-                for y in 0..h as i64 {
-                    for x in 0..w as i64 {
-                        let (sx, sy) = (x + dx, y + dy);
-                        let inside = sx >= 0 && sy >= 0 && sx < w as i64 && sy < h as i64;
-                        let expect = if inside { old[(sy * w as i64 + sx) as usize] } else { -1 };
-                        assert_eq!(new[(y * w as i64 + x) as usize], expect, "dx {dx} dy {dy}");
-                    }
-                }
-            }
-        }
     }
 }
