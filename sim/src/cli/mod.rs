@@ -20,7 +20,8 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Runs of one scenario file with one method; also writes the final map layers.
     Run(experiment::RunArgs),
-    /// LaC's success rate against sigma scale, temperature T and VLM latency (table and plot).
+    /// LaC's success rate against sigma scale, temperature T, VLM latency and each perception
+    /// error parameter (table and plot).
     Sweep(experiment::SweepArgs),
     /// Render one camera frame of a scenario at a time and write PNGs to a directory.
     Render(render::RenderArgs),

@@ -61,6 +61,16 @@ impl Method {
         })
     }
 
+    /// The paper's method this one extends (itself for the paper's four): a reaching method
+    /// runs on its base method's seeds, so the two differ in nothing but reach, run for run.
+    pub fn base(self) -> Method {
+        match self {
+            Method::LacReach => Method::Lac,
+            Method::LacReachE2Map => Method::LacE2Map,
+            m => m,
+        }
+    }
+
     /// Whether the method asks the reasoner about keyframes.
     pub fn uses_reasoner(self) -> bool {
         matches!(self, Method::Lac | Method::LacE2Map | Method::LacReach | Method::LacReachE2Map)

@@ -145,7 +145,7 @@ pub fn birds_eye(scenario: &Scenario, map: Option<&MapLayers>, runs: &[&RunResul
     let mut x = 6;
     draw_text(&mut img, x, h as i64 - 34, &scenario.name, 2, [0, 0, 0]);
     let y = h as i64 - 16;
-    for m in Method::ALL {
+    for m in Method::EXTENDED {
         if runs.iter().any(|r| r.method == m) {
             line(&mut img, (x, y + 4), (x + 16, y + 4), m.color(), 4);
             draw_text(&mut img, x + 20, y, m.name(), 1, [0, 0, 0]);

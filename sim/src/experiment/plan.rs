@@ -36,9 +36,10 @@ pub struct TableRow {
     pub timeouts: usize,
 }
 
-/// Seed of run `run` of `method` on scenario number `scenario`.
+/// Seed of run `run` of `method` on scenario number `scenario`; a method beyond the paper
+/// shares its base method's seeds (a paired comparison).
 pub fn run_seed(seed: u64, scenario: usize, method: Method, run: usize) -> u64 {
-    let m = Method::ALL.iter().position(|&x| x == method).unwrap_or(0) as u64;
+    let m = Method::ALL.iter().position(|&x| x == method.base()).unwrap_or(0) as u64;
     seed.wrapping_mul(0x100_0000_01b3)
         .wrapping_add((scenario as u64) << 40)
         .wrapping_add(m << 32)
@@ -115,13 +116,15 @@ pub fn run_experiment(
 pub fn format_table(result: &ExperimentResult) -> String {
     let mut out = String::new();
     let width = 12usize.max(result.scenarios.iter().map(String::len).max().unwrap_or(0) + 2);
-    out.push_str(&format!("{:<12}", "method"));
+    let name_width =
+        12usize.max(result.methods.iter().map(|m| m.name().len()).max().unwrap_or(0) + 2);
+    out.push_str(&format!("{:<name_width$}", "method"));
     for s in &result.scenarios {
         out.push_str(&format!("{s:>width$}"));
     }
     out.push('\n');
     for &m in &result.methods {
-        out.push_str(&format!("{:<12}", m.name()));
+        out.push_str(&format!("{:<name_width$}", m.name()));
         for s in &result.scenarios {
             let cell = result
                 .table
@@ -134,4 +137,20 @@ pub fn format_table(result: &ExperimentResult) -> String {
         out.push('\n');
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reaching_methods_run_on_their_base_methods_seeds_and_the_paper_methods_differ() {
+        for run in 0..3 {
+            let seed = |m| run_seed(7, 1, m, run);
+            assert_eq!(seed(Method::LacReach), seed(Method::Lac));
+            assert_eq!(seed(Method::LacReachE2Map), seed(Method::LacE2Map));
+            let paper: std::collections::BTreeSet<u64> = Method::ALL.map(seed).into();
+            assert_eq!(paper.len(), Method::ALL.len());
+        }
+    }
 }
