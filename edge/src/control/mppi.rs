@@ -12,7 +12,8 @@ use super::fields::{CostGridRef, CriticFields, FieldParams, PathSeeder};
 use super::model::{ChannelBounds, Command, Pose, RobotState, clamp_to_box, limit_command};
 use super::noise::{CHUNK_SAMPLES, chunk_rng};
 use super::path::{project, rasterize, validate_path};
-use super::rollout::{RolloutKernel, RolloutPlan, rollout_chunk};
+use super::rollout::{RolloutKernel, RolloutPlan, fused_chunk};
+use super::rollout_scalar;
 
 /// Softmax weights (best sample = 1) below this are left out of the weighted average.
 const NEGLIGIBLE_WEIGHT: f32 = 1e-6;
@@ -396,6 +397,26 @@ fn validate_state(s: &RobotState) -> Result<(), ControlError> {
 fn wrap(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     (a + PI).rem_euclid(TAU) - PI
+}
+
+/// Samples, bounds and scores every sample of one chunk with `kernel`. `controls` holds
+/// `costs.len()` sequences of `steps x channels` values; `collisions` gets the
+/// colliding-point count.
+fn rollout_chunk(
+    kernel: RolloutKernel,
+    plan: &RolloutPlan<'_>,
+    fields: &CriticFields,
+    rng: &mut rand::rngs::SmallRng,
+    controls: &mut [f32],
+    costs: &mut [f32],
+    collisions: &mut [u32],
+) {
+    match kernel {
+        RolloutKernel::Fused => fused_chunk(plan, fields, rng, controls, costs, collisions),
+        RolloutKernel::Scalar => {
+            rollout_scalar::rollout_chunk(plan, fields, rng, controls, costs, collisions)
+        }
+    }
 }
 
 #[cfg(test)]

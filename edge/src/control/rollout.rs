@@ -11,7 +11,6 @@ use serde::{Deserialize, Serialize};
 use super::fields::CriticFields;
 use super::model::{ChannelBounds, rotate_small};
 use super::noise::{BLOCK_SAMPLES, NoiseWindow, WINDOW_PERIODS};
-use super::rollout_scalar;
 
 /// Which implementation of the rollouts a controller runs. Both give bit-identical
 /// controls and costs; the scalar one is the readable statement of the arithmetic and the
@@ -97,27 +96,8 @@ pub(crate) fn bound_lane(want: f32, prev: f32, lo: f32, hi: f32, step: f32) -> f
     fmin(fmax(fmin(fmax(want, lo), hi), prev - step), prev + step)
 }
 
-/// Samples, bounds and scores every sample of one chunk with `kernel`. `controls` holds
-/// `costs.len()` sequences of `steps x channels` values; `collisions` gets the
-/// colliding-point count.
-pub(crate) fn rollout_chunk(
-    kernel: RolloutKernel,
-    plan: &RolloutPlan<'_>,
-    fields: &CriticFields,
-    rng: &mut SmallRng,
-    controls: &mut [f32],
-    costs: &mut [f32],
-    collisions: &mut [u32],
-) {
-    match kernel {
-        RolloutKernel::Fused => fused_chunk(plan, fields, rng, controls, costs, collisions),
-        RolloutKernel::Scalar => {
-            rollout_scalar::rollout_chunk(plan, fields, rng, controls, costs, collisions)
-        }
-    }
-}
-
-fn fused_chunk(
+/// The fused kernel: samples, bounds and scores every sample of one chunk.
+pub(crate) fn fused_chunk(
     plan: &RolloutPlan<'_>,
     fields: &CriticFields,
     rng: &mut SmallRng,

@@ -6,6 +6,7 @@ use rand::{Rng, SeedableRng, rngs::SmallRng};
 
 use super::*;
 use crate::control::model::{AccelLimits, MotionModel, VelocityLimits};
+use crate::control::rollout_scalar;
 
 fn random_fields(rng: &mut SmallRng) -> CriticFields {
     let mut f = CriticFields::default();

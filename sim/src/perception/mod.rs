@@ -2,6 +2,7 @@
 //! camera and odometry, configured by a [`PerceptionProfile`] (`perfect`, `realistic` or
 //! a file; docs/perception.md), and the scoring of reported hazards against ground truth.
 
+mod degrade;
 pub mod depth_errors;
 pub mod mask_errors;
 pub mod odometry;

@@ -4,7 +4,6 @@
 //! per-frame annotations of what is in view. Rows are rendered in parallel with rayon.
 
 pub mod camera;
-mod degrade;
 pub mod export;
 pub mod frame;
 pub mod raycast;

@@ -3,10 +3,10 @@
 
 use rand::Rng;
 
-use super::frame::RenderedFrame;
-use crate::perception::depth_errors;
-use crate::perception::mask_errors::{self, LabelImageMut};
-use crate::perception::profile::{DepthErrorParams, MaskErrorParams};
+use super::depth_errors;
+use super::mask_errors::{self, LabelImageMut};
+use super::profile::{DepthErrorParams, MaskErrorParams};
+use crate::render::RenderedFrame;
 
 impl RenderedFrame {
     /// Segmentation errors on the label image and its instance names.
