@@ -220,16 +220,7 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    const DEFAULTS: &[&str] = &[
-        "WET FLOOR",
-        "CAUTION",
-        "DANGER",
-        "WARNING",
-        "NO ENTRY",
-        "KEEP OUT",
-        "DO NOT ENTER",
-        "SLIPPERY",
-    ];
+    const DEFAULTS: &[&str] = super::super::signs::DEFAULT_HAZARD_PHRASES;
 
     fn found(text: &str) -> Vec<&'static str> {
         let m = PhraseMatcher::new(DEFAULTS);

@@ -46,6 +46,18 @@ pub struct SignReaderConfig {
     pub margin_lines: f64,
 }
 
+/// The phrases that make a sign a hazard by default.
+pub const DEFAULT_HAZARD_PHRASES: &[&str] = &[
+    "WET FLOOR",
+    "CAUTION",
+    "DANGER",
+    "WARNING",
+    "NO ENTRY",
+    "KEEP OUT",
+    "DO NOT ENTER",
+    "SLIPPERY",
+];
+
 impl Default for SignReaderConfig {
     fn default() -> Self {
         SignReaderConfig {
@@ -55,19 +67,7 @@ impl Default for SignReaderConfig {
             runtime: RuntimeConfig::default(),
             detector: DetectorConfig::default(),
             min_text_confidence: 0.5,
-            hazard_phrases: [
-                "WET FLOOR",
-                "CAUTION",
-                "DANGER",
-                "WARNING",
-                "NO ENTRY",
-                "KEEP OUT",
-                "DO NOT ENTER",
-                "SLIPPERY",
-            ]
-            .into_iter()
-            .map(String::from)
-            .collect(),
+            hazard_phrases: DEFAULT_HAZARD_PHRASES.iter().map(|p| p.to_string()).collect(),
             anxiety: 2,
             margin_lines: 0.3,
         }
