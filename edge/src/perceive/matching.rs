@@ -1,23 +1,31 @@
 //! Matching hazard labels from the reasoner to instance labels of a label image, by
-//! normalised text. Rules, in order:
+//! normalised text. Labels are read as noun phrases ([`super::noun_phrase`]: the head is
+//! the last noun before any trailing prepositional phrase). Rules, in order:
 //! 1. exact: equal after normalisation (lower case, articles dropped, plurals singular);
-//! 2. specialisation: every content word of the hazard appears in the instance label
-//!    ("door" matches "closed door", "glass door");
+//! 2. same head noun: the hazard and the instance have the same head noun and no
+//!    contradicting modifiers. A modifier only the instance has is a specialisation
+//!    ("door" matches "closed door"); one only the hazard has is a paraphrase ("wooden
+//!    door", "the door of the office" match "door"). A different head never matches:
+//!    "door" does not match "door frame", nor "chair" "chair leg", nor "open door"
+//!    "closed door". A hazard may also name one part of a compound instance ("seated
+//!    person" for "chair with a seated person");
 //! 3. compound: a hazard "A with/on/holding... B" ("chair with a seated person") splits
-//!    into parts; an instance matching a part by rule 1 or 2, or whose words all appear
-//!    in the part ("person" in "seated person"), matches only if it touches, in the
-//!    label image, an instance matching another part. So the occupied chair and its
-//!    occupant match, and an empty chair elsewhere does not.
+//!    into parts; an instance whose phrase has a part's head noun (rule 2) matches only
+//!    if it touches, in the label image, an instance matching another part. So the
+//!    occupied chair and its occupant match, and an empty chair elsewhere does not.
 
-use std::collections::{BTreeSet, HashSet};
+use std::collections::HashSet;
 
 use lac_shared::normalize_label;
+
+use super::noun_phrase::{NounPhrase, singular};
 
 /// Words that carry no identity.
 const STOPWORDS: &[&str] = &["a", "an", "the", "some", "of", "its", "their", "this", "that"];
 /// Words that join two objects into one compound hazard.
 const RELATIONS: &[&str] = &[
     "with", "on", "holding", "carrying", "near", "beside", "and", "in", "under", "behind", "next",
+    "to",
 ];
 
 /// Content words of a label: the words of its normal form ([`normalize_label`]) split at
@@ -30,39 +38,22 @@ pub fn content_words(label: &str) -> Vec<String> {
         .collect()
 }
 
-fn singular(word: &str) -> String {
-    let irregular =
-        [("people", "person"), ("men", "man"), ("women", "woman"), ("children", "child")];
-    if let Some((_, s)) = irregular.iter().find(|(p, _)| *p == word) {
-        return (*s).to_string();
-    }
-    if word.len() > 3 && word.ends_with("ies") {
-        return format!("{}y", &word[..word.len() - 3]);
-    }
-    if word.len() > 3 && word.ends_with('s') && !word.ends_with("ss") && !word.ends_with("us") {
-        return word[..word.len() - 1].to_string();
-    }
-    word.to_string()
-}
-
-/// The parts of a compound label (one part when there is no relation word).
-pub fn compound_parts(label: &str) -> Vec<Vec<String>> {
-    let mut parts = vec![Vec::new()];
-    for w in content_words(label) {
-        if RELATIONS.contains(&w.as_str()) || w == "to" {
-            if parts.last().is_some_and(|p| !p.is_empty()) {
-                parts.push(Vec::new());
-            }
-        } else if let Some(last) = parts.last_mut() {
-            last.push(w);
+/// The parts of a compound label as noun phrases, split at relation words (one part
+/// when there is none; parts with no noun left are dropped).
+pub fn compound_parts(label: &str) -> Vec<NounPhrase> {
+    let normal = normalize_label(label);
+    let mut parts = Vec::new();
+    let mut current: Vec<&str> = Vec::new();
+    let words = normal.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty());
+    for w in words.chain(std::iter::once("and")) {
+        if RELATIONS.contains(&w) {
+            parts.extend(NounPhrase::parse(&current.join(" ")));
+            current.clear();
+        } else {
+            current.push(w);
         }
     }
-    parts.retain(|p| !p.is_empty());
     parts
-}
-
-fn set(words: &[String]) -> BTreeSet<&str> {
-    words.iter().map(String::as_str).collect()
 }
 
 /// How an instance label relates to a hazard label, without spatial context.
@@ -70,8 +61,12 @@ fn set(words: &[String]) -> BTreeSet<&str> {
 pub enum TextMatch {
     /// Equal after normalisation.
     Exact,
-    /// The instance is a more specific description of the hazard.
+    /// The instance is a more specific description of the hazard (it has every modifier
+    /// the hazard has), or contains it as a part of a compound.
     Specialisation,
+    /// Same head noun; the hazard has modifiers the instance does not ("wooden door"
+    /// for "door").
+    Paraphrase,
     /// The instance matches one part of a compound hazard (needs a touching partner).
     Part(usize),
 }
@@ -85,29 +80,38 @@ pub fn text_match(hazard: &str, instance: &str) -> Option<TextMatch> {
     if h == i {
         return Some(TextMatch::Exact);
     }
-    let (hs, is) = (set(&h), set(&i));
-    let parts = compound_parts(hazard);
-    if parts.len() <= 1 && hs.is_subset(&is) {
-        return Some(TextMatch::Specialisation);
-    }
-    if parts.len() >= 2 {
-        // A compound whose every part is named by the instance is the instance itself.
-        if parts.iter().all(|p| set(p).is_subset(&is)) {
-            return Some(TextMatch::Specialisation);
-        }
-        for (k, part) in parts.iter().enumerate() {
-            let ps = set(part);
-            if ps.is_subset(&is) || is.is_subset(&ps) {
-                return Some(TextMatch::Part(k));
+    // A label with no noun before its first preposition ("on the floor") names nothing.
+    NounPhrase::parse(hazard)?;
+    NounPhrase::parse(instance)?;
+    let (hazard_parts, instance_parts) = (compound_parts(hazard), compound_parts(instance));
+    match hazard_parts.as_slice() {
+        [] => None,
+        [whole] => {
+            let instance_head = instance_parts.first()?;
+            if whole.same_object_as(instance_head) {
+                let specific = whole.modifiers.iter().all(|m| instance_head.modifiers.contains(m));
+                Some(if specific { TextMatch::Specialisation } else { TextMatch::Paraphrase })
+            } else if instance_parts[1..].iter().any(|p| whole.same_object_as(p)) {
+                Some(TextMatch::Specialisation)
+            } else {
+                None
             }
         }
+        parts => {
+            // A compound whose every part the instance names is the instance itself.
+            if parts.iter().all(|p| instance_parts.iter().any(|q| p.same_object_as(q))) {
+                return Some(TextMatch::Specialisation);
+            }
+            let [instance_head] = instance_parts.as_slice() else { return None };
+            parts.iter().position(|p| p.same_object_as(instance_head)).map(TextMatch::Part)
+        }
     }
-    None
 }
 
 /// Chooses which instances of a label image match `hazard`. `instances` are
 /// `(id, label)`; `touching` holds unordered pairs of ids that share a pixel border.
-/// Returns the matched ids with a confidence (1.0 exact, 0.9 specialisation, 0.8 compound).
+/// Returns the matched ids with a confidence (1.0 exact, 0.9 specialisation, 0.85
+/// paraphrase, 0.8 compound).
 pub fn match_instances(
     hazard: &str,
     instances: &[(u16, &str)],
@@ -119,6 +123,7 @@ pub fn match_instances(
         match text_match(hazard, label) {
             Some(TextMatch::Exact) => direct.push((id, 1.0)),
             Some(TextMatch::Specialisation) => direct.push((id, 0.9)),
+            Some(TextMatch::Paraphrase) => direct.push((id, 0.85)),
             Some(TextMatch::Part(k)) => parts.push((id, k)),
             None => {}
         }
@@ -145,17 +150,17 @@ mod tests {
         assert_eq!(content_words("The  Closed Doors"), vec!["closed", "door"]);
         assert_eq!(content_words("two people"), vec!["two", "person"]);
         assert_eq!(content_words("wet-floor sign"), vec!["wet", "floor", "sign"]);
-        assert_eq!(
-            compound_parts("chair with a seated person"),
-            vec![vec!["chair"], vec!["seated", "person"]]
-        );
+        let parts = compound_parts("chair with a seated person");
+        let heads: Vec<(&[String], &str)> =
+            parts.iter().map(|p| (p.modifiers.as_slice(), p.head.as_str())).collect();
+        assert_eq!(heads, vec![(&[][..], "chair"), (&["seated".to_string()][..], "person")]);
     }
 
     #[test]
     fn exact_and_specialisation() {
         assert_eq!(text_match("closed door", "Closed  door"), Some(TextMatch::Exact));
         assert_eq!(text_match("door", "closed door"), Some(TextMatch::Specialisation));
-        assert_eq!(text_match("closed door", "door"), None);
+        assert_eq!(text_match("closed door", "door"), Some(TextMatch::Paraphrase));
         assert_eq!(text_match("danger sign", "desk"), None);
     }
 

@@ -4,6 +4,7 @@
 
 pub mod label_image;
 pub mod matching;
+pub mod noun_phrase;
 pub mod onnx;
 pub mod raster;
 pub mod text_signs;
