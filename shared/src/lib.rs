@@ -108,6 +108,7 @@ pub mod label;
 pub mod limits;
 pub mod process;
 pub mod report;
+pub mod ros2;
 pub mod status;
 pub mod zenoh_config;
 

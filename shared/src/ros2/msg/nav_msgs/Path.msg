@@ -1,0 +1,4 @@
+# An array of poses that represents a Path for a robot to follow.
+std_msgs/Header header
+# Array of poses to follow.
+geometry_msgs/PoseStamped[] poses

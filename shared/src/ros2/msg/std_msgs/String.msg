@@ -1,0 +1,2 @@
+# This was originally provided as an example message.
+string data
