@@ -22,9 +22,8 @@ fn record(robot: &str, seq: u64, time: u64) -> LogRecord {
         stamp: seq as f64 * 0.5,
         hazard_reasoning: format!("reasoning {seq}"),
         hazards: vec![Hazard {
-            label: "closed door".into(),
-            anxiety: (seq % 3 + 1) as u8,
-            reasoning: "may open".into(),
+            reach_m: (seq % 2 == 0).then_some(0.9),
+            ..Hazard::new("closed door", (seq % 3 + 1) as u8, "may open")
         }],
         source: "test".into(),
         ..Default::default()

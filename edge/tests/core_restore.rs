@@ -19,7 +19,7 @@ fn report(seq: u64, label: &str, anxiety: u8) -> HazardReport {
     HazardReport {
         robot_id: "go1".into(),
         keyframe_seq: seq,
-        hazards: vec![Hazard { label: label.into(), anxiety, reasoning: String::new() }],
+        hazards: vec![Hazard::new(label, anxiety, "")],
         source: "test".into(),
         ..Default::default()
     }

@@ -10,6 +10,7 @@ pub mod oracle;
 pub mod oracle_answer;
 pub mod parse;
 pub mod prompts;
+pub mod reach_knowledge;
 pub mod record;
 pub mod replay;
 pub mod stages;

@@ -8,6 +8,7 @@ use crate::oracle_answer::{
     AnswerStyle, Finding, SceneReading, description, evaluator_text, hazard_reasoning,
     reasoner_text,
 };
+use crate::reach_knowledge::reach_for;
 use crate::stages::{StageText, report_from_texts};
 use lac_shared::{Hazard, HazardReport, KeyframeRequest, normalize_label};
 use serde::{Deserialize, Serialize};
@@ -109,13 +110,21 @@ impl SceneOracle {
             };
             let label = consistent_label(rule.label_for(object), &keyframe.previous_labels);
             let key = normalize_label(&label);
+            let reach_m = reach_for(object, &label);
             match reading.hazards.iter_mut().find(|h| normalize_label(&h.label) == key) {
-                Some(known) => known.anxiety = known.anxiety.max(rule.anxiety),
+                Some(known) => {
+                    known.anxiety = known.anxiety.max(rule.anxiety);
+                    known.reach_m = match (known.reach_m, reach_m) {
+                        (Some(a), Some(b)) => Some(a.max(b)),
+                        (a, b) => a.or(b),
+                    };
+                }
                 None => reading.hazards.push(Finding {
                     label,
                     anxiety: rule.anxiety,
                     reasoning: rule.reasoning.trim().to_string(),
                     synonyms: rule.synonyms.clone(),
+                    reach_m,
                 }),
             }
         }
@@ -179,6 +188,7 @@ impl SceneOracle {
                     label: h.label.clone(),
                     anxiety: h.anxiety,
                     reasoning: h.reasoning.clone(),
+                    reach_m: h.reach_m,
                 })
                 .collect(),
             source: SOURCE.into(),
@@ -326,16 +336,16 @@ mod tests {
         let mut kf = keyframe(objects, &[]);
         kf.previous_labels.clear();
         let report = oracle.reason_now(&kf).unwrap();
-        let got: Vec<(&str, u8)> =
-            report.hazards.iter().map(|h| (h.label.as_str(), h.anxiety)).collect();
+        let got: Vec<(&str, u8, Option<f32>)> =
+            report.hazards.iter().map(|h| (h.label.as_str(), h.anxiety, h.reach_m)).collect();
         assert_eq!(
             got,
             [
-                ("danger sign", 3),
-                ("wet floor", 3),
-                ("closed door", 2),
-                ("chair with a seated person", 3),
-                ("standing person", 3)
+                ("danger sign", 3, None),
+                ("wet floor", 3, None),
+                ("closed door", 2, Some(0.9)),
+                ("chair with a seated person", 3, Some(1.0)),
+                ("standing person", 3, None)
             ]
         );
     }
@@ -351,11 +361,13 @@ mod tests {
     }
 
     /// Labels as the answer parser leaves them.
-    fn normalized(report: &HazardReport) -> Vec<(String, u8, String)> {
+    fn normalized(report: &HazardReport) -> Vec<(String, u8, String, Option<f32>)> {
         report
             .hazards
             .iter()
-            .map(|h| (normalize_label(&h.label), h.anxiety, h.reasoning.trim().to_string()))
+            .map(|h| {
+                (normalize_label(&h.label), h.anxiety, h.reasoning.trim().to_string(), h.reach_m)
+            })
             .collect()
     }
 

@@ -1,7 +1,8 @@
 //! What the scene oracle "saw" in a keyframe and how it says it: the reading (objects in
 //! view, hazards with anxiety, reasoning and other names) and the two stages' answers
 //! written as model text — JSON, plain, fenced or inside prose, in any evaluator shape
-//! the answer parser accepts — so the report comes out of the real parser.
+//! the answer parser accepts, with each hazard's reach when it has one — so the report
+//! comes out of the real parser.
 
 use serde_json::{Map, Value, json};
 
@@ -14,6 +15,8 @@ pub struct Finding {
     pub reasoning: String,
     /// Other names for it (the knowledge table's synonyms).
     pub synonyms: Vec<String>,
+    /// How far it can move, in metres ([`crate::reach_knowledge`]); `None` if it stays put.
+    pub reach_m: Option<f32>,
 }
 
 /// Everything the oracle read from one keyframe.
@@ -41,13 +44,14 @@ pub enum Wrapping {
 /// Which of the evaluator shapes the answer parser accepts the answer uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum EvaluatorShape {
-    /// `{"evaluations": [{"label", "anxiety_reasoning", "anxiety_score"}]}`.
+    /// `{"evaluations": [{"label", "anxiety_reasoning", "anxiety_score", "reach_m"}]}`.
     #[default]
     List,
-    /// `{label: {"anxiety_reasoning", "anxiety_score"}}`.
+    /// `{label: {"anxiety_reasoning", "anxiety_score", "reach_m"}}`.
     LabelMap,
     /// The reference implementation's `{"anxiety_reasoning": {label: text},
-    /// "anxiety_score": {label: n}}`.
+    /// "anxiety_score": {label: n}}`, with `"reach_m": {label: metres}` for the hazards
+    /// that have a reach.
     ParallelMaps,
 }
 
@@ -110,6 +114,15 @@ pub fn reasoner_text(reading: &SceneReading, style: AnswerStyle) -> String {
     wrap(&object, style.wrapping)
 }
 
+/// A reach as the answer writes it: metres in the shortest decimal that reads back as
+/// the same value (0.8, not 0.800000011920929), or `null` when there is none.
+fn reach_json(reach_m: Option<f32>) -> Value {
+    reach_m
+        .and_then(|r| r.to_string().parse::<f64>().ok())
+        .and_then(serde_json::Number::from_f64)
+        .map_or(Value::Null, Value::Number)
+}
+
 /// The emotion evaluator's answer scoring every finding.
 pub fn evaluator_text(reading: &SceneReading, style: AnswerStyle) -> String {
     let object = match style.evaluator {
@@ -122,6 +135,7 @@ pub fn evaluator_text(reading: &SceneReading, style: AnswerStyle) -> String {
                         "label": h.label,
                         "anxiety_reasoning": h.reasoning,
                         "anxiety_score": h.anxiety,
+                        "reach_m": reach_json(h.reach_m),
                     })
                 })
                 .collect();
@@ -132,18 +146,29 @@ pub fn evaluator_text(reading: &SceneReading, style: AnswerStyle) -> String {
             for h in &reading.hazards {
                 map.insert(
                     h.label.clone(),
-                    json!({ "anxiety_reasoning": h.reasoning, "anxiety_score": h.anxiety }),
+                    json!({
+                        "anxiety_reasoning": h.reasoning,
+                        "anxiety_score": h.anxiety,
+                        "reach_m": reach_json(h.reach_m),
+                    }),
                 );
             }
             Value::Object(map)
         }
         EvaluatorShape::ParallelMaps => {
-            let (mut reasons, mut scores) = (Map::new(), Map::new());
+            let (mut reasons, mut scores, mut reaches) = (Map::new(), Map::new(), Map::new());
             for h in &reading.hazards {
                 reasons.insert(h.label.clone(), Value::String(h.reasoning.clone()));
                 scores.insert(h.label.clone(), Value::from(h.anxiety));
+                if h.reach_m.is_some() {
+                    reaches.insert(h.label.clone(), reach_json(h.reach_m));
+                }
             }
-            json!({ "anxiety_reasoning": reasons, "anxiety_score": scores })
+            let mut object = json!({ "anxiety_reasoning": reasons, "anxiety_score": scores });
+            if !reaches.is_empty() {
+                object["reach_m"] = Value::Object(reaches);
+            }
+            object
         }
     };
     wrap(&object, style.wrapping)
@@ -157,12 +182,22 @@ mod tests {
     fn reading() -> SceneReading {
         SceneReading {
             object_list: vec!["closed door".into(), "desk".into()],
-            hazards: vec![Finding {
-                label: "closed door".into(),
-                anxiety: 2,
-                reasoning: "It may open.".into(),
-                synonyms: Vec::new(),
-            }],
+            hazards: vec![
+                Finding {
+                    label: "closed door".into(),
+                    anxiety: 2,
+                    reasoning: "It may open.".into(),
+                    synonyms: Vec::new(),
+                    reach_m: Some(0.8),
+                },
+                Finding {
+                    label: "wet floor".into(),
+                    anxiety: 3,
+                    reasoning: "Slippery.".into(),
+                    synonyms: Vec::new(),
+                    reach_m: None,
+                },
+            ],
             harmless: vec!["desk".into()],
         }
     }
@@ -172,7 +207,7 @@ mod tests {
         for wrapping in [Wrapping::Plain, Wrapping::Fenced, Wrapping::Prose] {
             let style = AnswerStyle { wrapping, evaluator: EvaluatorShape::List };
             let answer = parse_reasoner(&reasoner_text(&reading(), style)).unwrap();
-            assert_eq!(answer.hazardous_objects, ["closed door"], "{wrapping:?}");
+            assert_eq!(answer.hazardous_objects, ["closed door", "wet floor"], "{wrapping:?}");
             assert_eq!(answer.object_list, ["closed door", "desk"]);
         }
     }
@@ -181,10 +216,20 @@ mod tests {
     fn every_evaluator_shape_parses() {
         for evaluator in EvaluatorShape::ALL {
             let style = AnswerStyle { wrapping: Wrapping::Fenced, evaluator };
-            let scores = parse_evaluator(&evaluator_text(&reading(), style)).unwrap();
-            assert_eq!(scores.len(), 1, "{evaluator:?}");
-            assert_eq!((scores[0].label.as_str(), scores[0].anxiety), ("closed door", 2));
-            assert_eq!(scores[0].reasoning, "It may open.");
+            let mut scores = parse_evaluator(&evaluator_text(&reading(), style)).unwrap();
+            scores.sort_by(|a, b| a.label.cmp(&b.label));
+            let got: Vec<_> = scores
+                .iter()
+                .map(|e| (e.label.as_str(), e.anxiety, e.reasoning.as_str(), e.reach_m))
+                .collect();
+            assert_eq!(
+                got,
+                [
+                    ("closed door", 2, "It may open.", Some(0.8)),
+                    ("wet floor", 3, "Slippery.", None)
+                ],
+                "{evaluator:?}"
+            );
         }
     }
 

@@ -1,14 +1,17 @@
 //! Reads what real models answer: finds the JSON object inside code fences or prose,
 //! accepts `"None"` for empty lists, scores written as strings, label case and spacing
-//! differences and duplicates; rejects missing fields, scores outside 1..3 and non-JSON
-//! with an error precise enough to re-ask the model with.
+//! differences and duplicates, and an optional reach per hazard; rejects missing fields,
+//! scores outside 1..3, reaches outside 0..5 m and non-JSON with an error precise enough
+//! to re-ask the model with.
 
 mod parallel_maps;
+mod reach;
 
 use lac_shared::normalize_label;
 use serde_json::{Map, Value};
 
 pub use parallel_maps::{is_parallel_maps, parse_parallel_maps};
+pub use reach::{REACH, reach_value};
 
 /// Largest model answer considered.
 pub const MAX_ANSWER_BYTES: usize = 256 * 1024;
@@ -34,6 +37,8 @@ pub enum ParseError {
     ScoreOutOfRange { field: String, value: String },
     #[error("no anxiety score was given for hazardous object `{0}`")]
     Unscored(String),
+    #[error("`{field}` is {value} m, but a reach must be 0 to 5 m")]
+    ReachOutOfRange { field: String, value: f64 },
 }
 
 /// The hazard reasoner's answer.
@@ -52,6 +57,8 @@ pub struct Evaluation {
     pub label: String,
     pub anxiety: u8,
     pub reasoning: String,
+    /// How far the object can move, in metres, when the answer says (`reach_m`).
+    pub reach_m: Option<f32>,
 }
 
 fn is_none_word(label: &str) -> bool {
@@ -262,19 +269,21 @@ fn evaluation_of(
     let reasoning = text_field(entry, "anxiety_reasoning", false)?;
     let reasoning =
         if reasoning.is_empty() { text_field(entry, "reasoning", false)? } else { reasoning };
-    Ok(Evaluation { label: normalize_label(label), anxiety, reasoning })
+    let reach_m = reach_value(entry.get(REACH), &format!("{path}.{REACH}"))?;
+    Ok(Evaluation { label: normalize_label(label), anxiety, reasoning, reach_m })
 }
 
 /// Parses the emotion evaluator's answer. One answer is read in one shape, the first of
 /// these that it has (fields outside that shape are ignored):
-/// 1. `{"evaluations": [{"label", "anxiety_reasoning", "anxiety_score"}]}`;
+/// 1. `{"evaluations": [{"label", "anxiety_reasoning", "anxiety_score", "reach_m"}]}`;
 /// 2. the reference implementation's parallel maps, `{"anxiety_reasoning": {label: text},
-///    "anxiety_score": {label: score}}`, paired by normalised label
-///    ([`parse_parallel_maps`]);
+///    "anxiety_score": {label: score}}` with an optional `"reach_m": {label: metres}`,
+///    paired by normalised label ([`parse_parallel_maps`]);
 /// 3. a list of such entries under any other key;
-/// 4. a map from label to `{"anxiety_reasoning", "anxiety_score"}`.
+/// 4. a map from label to `{"anxiety_reasoning", "anxiety_score", "reach_m"}`.
 ///
-/// In every shape a score is required and its reasoning optional.
+/// In every shape a score is required, its reasoning and reach optional ([`reach_value`]
+/// reads the reach).
 pub fn parse_evaluator(text: &str) -> Result<Vec<Evaluation>, ParseError> {
     let map = extract_json(text)?;
     if !map.contains_key("evaluations") && is_parallel_maps(&map) {
@@ -333,11 +342,7 @@ pub fn pair_scores(
                     .find(|e| e.label.contains(label.as_str()) || label.contains(e.label.as_str()))
             });
             found
-                .map(|e| Evaluation {
-                    label: label.clone(),
-                    anxiety: e.anxiety,
-                    reasoning: e.reasoning.clone(),
-                })
+                .map(|e| Evaluation { label: label.clone(), ..e.clone() })
                 .ok_or_else(|| ParseError::Unscored(label.clone()))
         })
         .collect()
@@ -437,11 +442,22 @@ mod tests {
     #[test]
     fn pairing_requires_a_score_per_hazard() {
         let evals = vec![
-            Evaluation { label: "door".into(), anxiety: 2, reasoning: "r".into() },
-            Evaluation { label: "extra".into(), anxiety: 1, reasoning: String::new() },
+            Evaluation {
+                label: "door".into(),
+                anxiety: 2,
+                reasoning: "r".into(),
+                reach_m: Some(0.9),
+            },
+            Evaluation {
+                label: "extra".into(),
+                anxiety: 1,
+                reasoning: String::new(),
+                reach_m: None,
+            },
         ];
         let paired = pair_scores(&["closed door".into()], &evals).unwrap();
         assert_eq!((paired[0].label.as_str(), paired[0].anxiety), ("closed door", 2));
+        assert_eq!(paired[0].reach_m, Some(0.9), "the reach goes with the score");
         assert_eq!(
             pair_scores(&["chair".into()], &evals),
             Err(ParseError::Unscored("chair".into()))

@@ -120,7 +120,8 @@ pub fn reasoner_schema() -> Value {
     })
 }
 
-/// Strict JSON schema of the evaluator's answer.
+/// Strict JSON schema of the evaluator's answer. Strict schemas must list every property
+/// as required, so the optional reach is `reach_m: null` when the model does not give one.
 pub fn evaluator_schema() -> Value {
     json!({
         "type": "object",
@@ -132,9 +133,10 @@ pub fn evaluator_schema() -> Value {
                     "properties": {
                         "label": { "type": "string" },
                         "anxiety_reasoning": { "type": "string" },
-                        "anxiety_score": { "type": "integer", "enum": [1, 2, 3] }
+                        "anxiety_score": { "type": "integer", "enum": [1, 2, 3] },
+                        "reach_m": { "type": ["number", "null"] }
                     },
-                    "required": ["label", "anxiety_reasoning", "anxiety_score"],
+                    "required": ["label", "anxiety_reasoning", "anxiety_score", "reach_m"],
                     "additionalProperties": false
                 }
             }
@@ -171,10 +173,23 @@ mod tests {
             let answer = parse_reasoner(example).unwrap();
             assert!(!answer.hazard_reasoning.is_empty());
         }
+        let mut reaches = Vec::new();
         for example in Prompts::default().evaluator_system.split("Example ").skip(1) {
             let json_part = &example[example.find("):").unwrap() + 2..];
-            assert!(!parse_evaluator(json_part).unwrap().is_empty());
+            let evaluations = parse_evaluator(json_part).unwrap();
+            assert!(!evaluations.is_empty());
+            reaches.extend(evaluations.iter().map(|e| (e.label.clone(), e.reach_m)));
         }
+        // The examples show a reach for what moves and none for what does not.
+        assert_eq!(
+            reaches,
+            [
+                ("closed door".to_string(), Some(0.9)),
+                ("chair with a seated person".to_string(), Some(1.0)),
+                ("wet floor sign".to_string(), None),
+                ("potted plant".to_string(), None),
+            ]
+        );
     }
 
     #[test]

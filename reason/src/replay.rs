@@ -173,7 +173,7 @@ mod tests {
             robot_id: robot.into(),
             keyframe_seq: seq,
             stamp: 1.0,
-            hazards: vec![Hazard { label: label.into(), anxiety: 2, reasoning: String::new() }],
+            hazards: vec![Hazard::new(label, 2, "")],
             source: "openai".into(),
             ..Default::default()
         }

@@ -47,7 +47,12 @@ pub fn report_from_stages(
         hazards = evaluator
             .value
             .into_iter()
-            .map(|e| Hazard { label: e.label, anxiety: e.anxiety, reasoning: e.reasoning })
+            .map(|e| Hazard {
+                label: e.label,
+                anxiety: e.anxiety,
+                reasoning: e.reasoning,
+                reach_m: e.reach_m,
+            })
             .collect();
     }
     let answer = reasoner.value;
@@ -135,8 +140,28 @@ mod tests {
             ("closed door", 2)
         );
         assert_eq!(report.hazards[0].reasoning, "may open");
+        assert_eq!(report.hazards[0].reach_m, None, "no reach given, none reported");
         assert_eq!(report.latency_ms.len(), 2);
         assert_eq!((report.keyframe_seq, report.source.as_str()), (4, "x"));
+    }
+
+    #[test]
+    fn a_given_reach_reaches_the_report() {
+        let reasoner = r#"{"hazard_reasoning":"r","hazardous_objects":["closed door","chair"]}"#;
+        let evaluator = r#"{"anxiety_reasoning": {"closed door": "may open"},
+            "anxiety_score": {"closed door": 2, "chair": 3}, "reach_m": {"Closed Door": "0.9 m"}}"#;
+        let report =
+            report_from_texts(&keyframe(), "x", stage(reasoner), |_| stage(evaluator)).unwrap();
+        let got: Vec<_> = report.hazards.iter().map(|h| (h.label.as_str(), h.reach_m)).collect();
+        assert_eq!(got, [("closed door", Some(0.9)), ("chair", None)]);
+        let too_far = r#"{"evaluations":[{"label":"closed door","anxiety_score":2,"reach_m":9},
+            {"label":"chair","anxiety_score":3}]}"#;
+        let err =
+            report_from_texts(&keyframe(), "x", stage(reasoner), |_| stage(too_far)).unwrap_err();
+        assert!(matches!(
+            err,
+            ReasonError::Parse { stage: EVALUATOR, error: ParseError::ReachOutOfRange { .. }, .. }
+        ));
     }
 
     #[test]

@@ -127,9 +127,24 @@ fn keys_naming_one_label_keep_the_highest_score() {
 #[test]
 fn every_shape_reads_the_same_scores() {
     let expected = vec![
-        Evaluation { label: "chair".into(), anxiety: 3, reasoning: "a person sits".into() },
-        Evaluation { label: "closed door".into(), anxiety: 2, reasoning: "may open".into() },
-        Evaluation { label: "wet floor sign".into(), anxiety: 1, reasoning: "far away".into() },
+        Evaluation {
+            label: "chair".into(),
+            anxiety: 3,
+            reasoning: "a person sits".into(),
+            reach_m: None,
+        },
+        Evaluation {
+            label: "closed door".into(),
+            anxiety: 2,
+            reasoning: "may open".into(),
+            reach_m: None,
+        },
+        Evaluation {
+            label: "wet floor sign".into(),
+            anxiety: 1,
+            reasoning: "far away".into(),
+            reach_m: None,
+        },
     ];
     let entry = |e: &Evaluation| json!({"label": e.label, "anxiety_reasoning": e.reasoning, "anxiety_score": e.anxiety});
     let list = json!({"evaluations": expected.iter().map(entry).collect::<Vec<_>>()});
@@ -254,7 +269,12 @@ proptest! {
                 reasoning.insert(key, json!(why));
             }
             let why = if *with_reasoning { why.trim().to_string() } else { String::new() };
-            expected.push(Evaluation { label: label.clone(), anxiety: *anxiety, reasoning: why });
+            expected.push(Evaluation {
+                label: label.clone(),
+                anxiety: *anxiety,
+                reasoning: why,
+                reach_m: None,
+            });
         }
         let answer = json!({"anxiety_reasoning": reasoning, "anxiety_score": scores}).to_string();
         let text = match wrapping {

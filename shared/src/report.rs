@@ -17,6 +17,8 @@ pub const MAX_LABEL_BYTES: usize = 256;
 pub const MAX_OBJECTS: usize = 1024;
 /// Largest number of entries in `models` or `latency_ms`.
 pub const MAX_STAGES: usize = 32;
+/// Largest accepted hazard reach (`reach_m`), in metres.
+pub const MAX_REACH_M: f32 = 5.0;
 
 /// One hazardous object and the anxiety it causes (1 = negligible .. 3 = high).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -25,6 +27,18 @@ pub struct Hazard {
     pub anxiety: u8,
     #[serde(default)]
     pub reasoning: String,
+    /// How far the object can move from where it is seen (a door leaf's width about its
+    /// hinge, a chair's roll), in metres, 0..=[`MAX_REACH_M`]; absent when the reasoner
+    /// did not say, and then the edge uses the extent of the hazard's footprint.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach_m: Option<f32>,
+}
+
+impl Hazard {
+    /// A hazard without a reach.
+    pub fn new(label: impl Into<String>, anxiety: u8, reasoning: impl Into<String>) -> Self {
+        Self { label: label.into(), anxiety, reasoning: reasoning.into(), reach_m: None }
+    }
 }
 
 /// A reasoning cycle's answer for one keyframe, as defined in DESIGN.md.
@@ -78,7 +92,8 @@ impl HazardReport {
         crate::codec::to_versioned_json(self).unwrap_or_default()
     }
 
-    /// Checks ranges and sizes: anxiety in 1..=3, finite stamp, bounded lists and labels.
+    /// Checks ranges and sizes: anxiety in 1..=3, reach in 0..=[`MAX_REACH_M`], finite
+    /// stamp, bounded lists and labels.
     pub fn validate(&self) -> Result<(), ReportError> {
         let field = |field: String, reason: String| ReportError::Field { field, reason };
         if !self.stamp.is_finite() {
@@ -102,6 +117,14 @@ impl HazardReport {
             }
             if hazard.label.trim().is_empty() || hazard.label.len() > MAX_LABEL_BYTES {
                 return Err(field(format!("hazards[{i}].label"), "empty or too long".into()));
+            }
+            if let Some(reach) = hazard.reach_m
+                && !(reach.is_finite() && (0.0..=MAX_REACH_M).contains(&reach))
+            {
+                return Err(field(
+                    format!("hazards[{i}].reach_m"),
+                    format!("{reach} m for `{}` is outside 0..={MAX_REACH_M} m", hazard.label),
+                ));
             }
         }
         if self.object_list.len() > MAX_OBJECTS {
@@ -150,13 +173,14 @@ impl JsonMessage for HazardReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     fn report() -> HazardReport {
         HazardReport {
             robot_id: "go1".into(),
             keyframe_seq: 42,
             stamp: 12.5,
-            hazards: vec![Hazard { label: "closed door".into(), anxiety: 1, reasoning: "".into() }],
+            hazards: vec![Hazard::new("closed door", 1, "")],
             ..Default::default()
         }
     }
@@ -173,6 +197,27 @@ mod tests {
         assert_eq!(report.labels(), vec!["closed door".to_string()]);
         assert_eq!(report.latency_ms["reasoner"], 3100.0);
         assert_eq!(report.models["evaluator"], "gpt-4o-mini");
+    }
+
+    #[test]
+    fn reach_is_optional_and_round_trips() {
+        let old = br#"{"robot_id":"go1","keyframe_seq":1,"stamp":0,
+          "hazards":[{"label":"closed door","anxiety":2}]}"#;
+        assert_eq!(HazardReport::from_json(old).unwrap().hazards[0].reach_m, None);
+        let json = report().to_json();
+        assert!(!String::from_utf8_lossy(&json).contains("reach_m"), "absent stays absent");
+        let mut r = report();
+        r.hazards[0].reach_m = Some(0.9);
+        let json = r.to_json();
+        assert!(String::from_utf8_lossy(&json).contains(r#""reach_m":0.9"#));
+        assert_eq!(HazardReport::from_json(&json), Ok(r.clone()));
+        for edge in [0.0, MAX_REACH_M] {
+            r.hazards[0].reach_m = Some(edge);
+            assert_eq!(r.validate(), Ok(()), "{edge}");
+        }
+        let null = br#"{"robot_id":"go1","keyframe_seq":1,"stamp":0,
+          "hazards":[{"label":"door","anxiety":2,"reach_m":null}]}"#;
+        assert_eq!(HazardReport::from_json(null).unwrap().hazards[0].reach_m, None);
     }
 
     #[test]
@@ -204,10 +249,46 @@ mod tests {
         assert!(
             matches!(r.validate(), Err(ReportError::Field { field, .. }) if field == "object_list")
         );
+        for bad in [-0.1, 5.01, f32::NAN, f32::INFINITY] {
+            let mut r = report();
+            r.hazards[0].reach_m = Some(bad);
+            let err = r.validate().unwrap_err().to_string();
+            assert!(err.contains("hazards[0].reach_m") && err.contains("closed door"), "{err}");
+        }
         let mut r = report();
         r.latency_ms.insert("reasoner".into(), -1.0);
         assert!(
             matches!(r.validate(), Err(ReportError::Field { field, .. }) if field == "latency_ms.reasoner")
         );
+    }
+
+    proptest! {
+        /// Any number written as `reach_m` decodes, and is accepted exactly when it lies
+        /// in 0..=5 m; a rejection names the hazard's field.
+        #[test]
+        fn any_written_reach_is_accepted_iff_in_range(reach in -10.0f64..10.0, i in 0usize..3) {
+            let mut hazards: Vec<String> = (0..3)
+                .map(|k| format!(r#"{{"label":"h{k}","anxiety":2}}"#))
+                .collect();
+            hazards[i] = format!(r#"{{"label":"h{i}","anxiety":2,"reach_m":{reach}}}"#);
+            let json = format!(
+                r#"{{"robot_id":"go1","keyframe_seq":1,"stamp":0,"hazards":[{}]}}"#,
+                hazards.join(",")
+            );
+            let as_f32 = reach as f32;
+            match HazardReport::from_json(json.as_bytes()) {
+                Ok(report) => {
+                    prop_assert!((0.0..=MAX_REACH_M).contains(&as_f32));
+                    prop_assert_eq!(report.hazards[i].reach_m, Some(as_f32));
+                }
+                Err(ReportError::Field { field, reason }) => {
+                    prop_assert!(!(0.0..=MAX_REACH_M).contains(&as_f32));
+                    prop_assert_eq!(field, format!("hazards[{i}].reach_m"));
+                    let named = format!("`h{i}`");
+                    prop_assert!(reason.contains(&named), "{} lacks {}", reason, named);
+                }
+                Err(other) => prop_assert!(false, "{other}"),
+            }
+        }
     }
 }

@@ -215,6 +215,7 @@ fn active_hazards_rules() {
             label: "wet floor".into(),
             anxiety: 3,
             reasoning: "slippery".into(),
+            reach_m: Some(0.5),
         }],
         ..Default::default()
     };

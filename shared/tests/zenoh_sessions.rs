@@ -60,7 +60,7 @@ fn two_sessions_put_and_get_over_explicit_tcp() {
         robot_id: "go1".into(),
         keyframe_seq: 9,
         stamp: 4.5,
-        hazards: vec![Hazard { label: "closed door".into(), anxiety: 2, reasoning: "".into() }],
+        hazards: vec![Hazard::new("closed door", 2, "")],
         ..Default::default()
     };
     let replied = report.clone();

@@ -31,6 +31,7 @@ fn finding(label: &str, anxiety: u8, synonyms: &[&str]) -> Finding {
         anxiety,
         reasoning: "r".into(),
         synonyms: synonyms.iter().map(|s| s.to_string()).collect(),
+        reach_m: None,
     }
 }
 

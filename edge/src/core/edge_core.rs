@@ -17,6 +17,7 @@ use super::clock::{ManualClock, SharedClock};
 use super::config::{EdgeConfig, EdgeConfigError};
 use super::convert::{base_pose2, costmap_message, depth_frame, keyframe_jpeg};
 use super::counter::{Counter, Counters};
+use super::hazard_reach::ReportedReaches;
 use super::map_summary::summarize;
 use super::query_failure::QueryFailure;
 use super::rates::RateMeter;
@@ -90,6 +91,8 @@ pub struct EdgeCore {
     goal: Option<Goal>,
     report: Option<ActiveReport>,
     queries: Vec<HazardQuery>,
+    /// The reaches the reports gave, set on every map the core uses.
+    reaches: ReportedReaches,
     previous_labels: Vec<String>,
     in_flight: Option<InFlight>,
     last_keyframe_at: Option<f64>,
@@ -131,6 +134,7 @@ impl EdgeCore {
             goal: None,
             report: None,
             queries: Vec::new(),
+            reaches: ReportedReaches::default(),
             previous_labels: Vec::new(),
             in_flight: None,
             last_keyframe_at: None,
@@ -166,7 +170,8 @@ impl EdgeCore {
 
     /// Uses `engine` as the map (e.g. one built on a prior map) instead of creating one
     /// at the first frame.
-    pub fn install_map(&mut self, engine: CostMapEngine) {
+    pub fn install_map(&mut self, mut engine: CostMapEngine) {
+        self.reaches.apply(&mut engine);
         self.map = Some(engine);
         self.planner = None;
     }
@@ -175,7 +180,8 @@ impl EdgeCore {
     /// labels become the ones the segmenter looks for.
     pub fn restore_snapshot(&mut self, snapshot: MapSnapshot) -> Result<(), CoreError> {
         snapshot.validate()?;
-        let engine = CostMapEngine::restore(self.config.map.clone(), snapshot, None)?;
+        let mut engine = CostMapEngine::restore(self.config.map.clone(), snapshot, None)?;
+        self.reaches.apply(&mut engine);
         if self.report.is_none() {
             // Until the cloud's next report, look again for every hazard the map remembers,
             // with the anxiety its cells carry; otherwise a restart would look for none.
@@ -289,10 +295,14 @@ impl EdgeCore {
             .iter()
             .map(|h| HazardQuery { label: h.label.clone(), anxiety: Anxiety::Level(h.anxiety) })
             .collect();
+        // With `[map.gaussian] reach = "on"` a hazard's cost covers the reach the report
+        // gives it; one listed without a reach falls back to its footprint's extent.
+        self.reaches.record(&report);
         if let Some(map) = self.map.as_mut() {
             for q in &self.queries {
                 map.rescore_label(&q.label, q.anxiety);
             }
+            self.reaches.apply(map);
         }
         self.previous_labels = report.labels();
         self.report = Some(ActiveReport { report, received_at: now });
@@ -346,7 +356,9 @@ impl EdgeCore {
         let map = match &mut self.map {
             Some(map) => map,
             slot @ None => {
-                slot.insert(CostMapEngine::new(self.config.map.clone(), pose.x, pose.y)?)
+                let mut engine = CostMapEngine::new(self.config.map.clone(), pose.x, pose.y)?;
+                self.reaches.apply(&mut engine);
+                slot.insert(engine)
             }
         };
         let masks = match &segmentation {

@@ -6,6 +6,7 @@ pub mod config;
 pub mod convert;
 pub mod counter;
 pub mod edge_core;
+pub mod hazard_reach;
 pub mod map_summary;
 pub mod query_failure;
 pub mod rates;

@@ -213,11 +213,7 @@ pub fn wall_report(keyframe: &KeyframeRequest) -> HazardReport {
         description: "A corridor ending in a closed door.".into(),
         object_list: vec![WALL_LABEL.into(), "floor".into()],
         hazard_reasoning: "The closed door may swing open towards the robot.".into(),
-        hazards: vec![Hazard {
-            label: WALL_LABEL.into(),
-            anxiety: 3,
-            reasoning: "Someone may open it any moment.".into(),
-        }],
+        hazards: vec![Hazard::new(WALL_LABEL, 3, "Someone may open it any moment.")],
         source: "test-cloud".into(),
         ..Default::default()
     }

@@ -67,7 +67,7 @@ pub fn report(seq: u64, label: &str) -> HazardReport {
         robot_id: "go1".into(),
         keyframe_seq: seq,
         stamp: 0.0,
-        hazards: vec![Hazard { label: label.into(), anxiety: 2, reasoning: "may open".into() }],
+        hazards: vec![Hazard::new(label, 2, "may open")],
         source: "test".into(),
         ..Default::default()
     }

@@ -1,19 +1,21 @@
 //! The evaluator's answer in the reference implementation's shape: two parallel maps
 //! keyed by hazard label, `{"anxiety_reasoning": {label: text}, "anxiety_score": {label:
-//! score}}`, paired by the normalised label.
+//! score}}`, with an optional third, `"reach_m": {label: metres}`, paired by the
+//! normalised label.
 //!
-//! Pairing follows the entry shapes' rule for partial entries: a reasoning without a score
-//! is an error naming `anxiety_score.<label>`, a score without a reasoning is kept with an
-//! empty reasoning (reasoning is optional everywhere). Keys that normalise to the same
-//! label are one hazard: the highest score wins (the cautious reading) and the reasoning
-//! is the first non-empty one in key order, so the result never depends on map order.
+//! Pairing follows the entry shapes' rule for partial entries: a reasoning or a reach
+//! without a score is an error naming `anxiety_score.<label>`, a score without a reasoning
+//! or reach is kept with an empty reasoning and no reach (both are optional everywhere).
+//! Keys that normalise to the same label are one hazard: the highest score and the
+//! largest reach win (the cautious reading) and the reasoning is the first non-empty one
+//! in key order, so the result never depends on map order.
 
 use std::collections::BTreeMap;
 
 use lac_shared::normalize_label;
 use serde_json::{Map, Value};
 
-use super::{Evaluation, ParseError, score};
+use super::{Evaluation, ParseError, REACH, reach_value, score};
 
 /// Field holding the scores by label.
 pub const SCORES: &str = "anxiety_score";
@@ -83,11 +85,27 @@ pub fn parse_parallel_maps(map: &Map<String, Value>) -> Result<Vec<Evaluation>, 
             *kept = text;
         }
     }
+    let mut reach: BTreeMap<String, f32> = BTreeMap::new();
+    for (key, value) in by_label(map, REACH, false)? {
+        let label = normalize_label(key);
+        let metres = reach_value(Some(value), &format!("{REACH}.{key}"))?;
+        if label.is_empty() {
+            continue;
+        }
+        if !anxiety.contains_key(&label) {
+            return Err(ParseError::Missing(format!("{SCORES}.{key}")));
+        }
+        if let Some(metres) = metres {
+            let kept = reach.entry(label).or_insert(metres);
+            *kept = kept.max(metres);
+        }
+    }
     Ok(anxiety
         .into_iter()
         .map(|(label, anxiety)| {
             let reasoning = reasoning.remove(&label).unwrap_or_default();
-            Evaluation { label, anxiety, reasoning }
+            let reach_m = reach.get(&label).copied();
+            Evaluation { label, anxiety, reasoning, reach_m }
         })
         .collect())
 }

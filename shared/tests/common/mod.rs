@@ -206,7 +206,7 @@ pub fn velocity() -> impl Strategy<Value = VelocityCommand> {
 pub fn hazard_report() -> impl Strategy<Value = HazardReport> {
     (
         (text(), any::<u64>(), finite(), text(), vec(label(), 0..4), text()),
-        vec((label(), 1u8..=3, text()), 0..4),
+        vec((label(), 1u8..=3, text(), proptest::option::of(0.0f32..=5.0)), 0..4),
         (text(), btree_map(label(), text(), 0..3), btree_map(label(), non_negative(), 0..3)),
     )
         .prop_map(
@@ -223,7 +223,12 @@ pub fn hazard_report() -> impl Strategy<Value = HazardReport> {
                 hazard_reasoning,
                 hazards: hazards
                     .into_iter()
-                    .map(|(label, anxiety, reasoning)| Hazard { label, anxiety, reasoning })
+                    .map(|(label, anxiety, reasoning, reach_m)| Hazard {
+                        label,
+                        anxiety,
+                        reasoning,
+                        reach_m,
+                    })
                     .collect(),
                 source,
                 models,

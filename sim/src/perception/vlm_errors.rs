@@ -53,6 +53,7 @@ pub fn perturb(
             anxiety: rng.random_range(1..=3),
             reasoning: FALSE_HAZARD_REASONING.into(),
             synonyms: Vec::new(),
+            reach_m: None,
         });
     }
     let wrapping = if rng.random_bool(params.wrapped_answer_rate) {

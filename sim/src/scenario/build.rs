@@ -444,7 +444,7 @@ fn build_object(ctx: &Ctx, i: usize, o: &ObjectFile) -> Result<Object, ScenarioE
         z_min: z.0,
         z_max: z.1,
         color: o.color,
-        attributes: attributes(&o.attributes),
+        attributes: with_leaf_width(attributes(&o.attributes), &o.shape),
         sign,
         visible: o.visible.unwrap_or(true),
         solid: o.solid.unwrap_or(true),
@@ -452,6 +452,20 @@ fn build_object(ctx: &Ctx, i: usize, o: &ObjectFile) -> Result<Object, ScenarioE
         rotation: None,
         translation: None,
     })
+}
+
+/// A door's annotations carry its leaf width (`leaf_width_m`, unless the file gives one),
+/// as a model would judge it from the image; the scene oracle's reach knowledge reads it.
+fn with_leaf_width(
+    mut attributes: BTreeMap<String, String>,
+    shape: &ShapeFile,
+) -> BTreeMap<String, String> {
+    if shape.kind == "door"
+        && let Some(width) = shape.width
+    {
+        attributes.entry("leaf_width_m".to_string()).or_insert_with(|| width.to_string());
+    }
+    attributes
 }
 
 fn check_part_of_cycles(

@@ -36,11 +36,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
     let clock = Arc::new(MonotonicClock::new());
     let mut core = EdgeCore::with_clock(config, Box::new(LabelImageSegmenter::new()), clock)?;
     core.set_goal(Goal { x: 6.0, y: 0.0, yaw: None });
-    let hazard = |label: &str, anxiety: u8| Hazard {
-        label: label.into(),
-        anxiety,
-        reasoning: String::new(),
-    };
+    let hazard = |label: &str, anxiety: u8| Hazard::new(label, anxiety, "");
     core.on_report(
         HazardReport {
             robot_id: "go1".into(),
