@@ -370,3 +370,37 @@ fn attachment_matches_zenoh_ext_serialization() {
         assert_eq!(Attachment::decode(&theirs), Ok(*ours));
     }
 }
+
+/// Definitions exercising what the embedded types do not: bounded strings and
+/// sequences, fixed arrays of messages and strings, `byte`, an empty message, defaults
+/// and constants. (`char` is left out: rosbags hashes it as its own type id, rosidl as
+/// `uint8`.)
+const CUSTOM: &[(&str, &str)] = &[
+    (
+        "lac_test/msg/Bounded",
+        "int32 LIMIT=4\nstring<=8 name \"abc\"\nint32[<=4] few\nlac_test/Inner[3] inner\n\
+         byte b\nfloat32[] f\nEmpty nothing\nuint64[2] pair [1, 2]\n",
+    ),
+    ("lac_test/msg/Inner", "# comment\nbool flag\nstring[] names\nstring<=5[2] short_names\n"),
+    ("lac_test/msg/Empty", "# no fields\n"),
+];
+
+#[test]
+fn custom_definition_hashes_match_rosbags() {
+    use lac_shared::ros2::schema::Schema;
+    use lac_shared::ros2::type_hash::type_hash_in;
+
+    let schema = Schema::from_definitions(CUSTOM.iter().copied()).expect("custom definitions");
+    let types: serde_json::Map<String, Value> =
+        CUSTOM.iter().map(|(name, text)| (name.to_string(), json!(text))).collect();
+    let request: Vec<Value> =
+        CUSTOM.iter().map(|(name, _)| json!({ "types": types, "hash": name })).collect();
+    let reply = reference(&json!({ "custom_hashes": request }));
+    for ((name, _), theirs) in CUSTOM.iter().zip(reply["custom_hashes"].as_array().expect("list")) {
+        assert_eq!(
+            type_hash_in(&schema, name).expect("our hash"),
+            theirs.as_str().unwrap(),
+            "{name}"
+        );
+    }
+}

@@ -7,9 +7,10 @@ Reads one JSON request on stdin and writes one JSON reply on stdout:
     {"hashes": ["sensor_msgs/msg/Image", ...],
      "serialize": [{"type": T, "value": {...}, "little_endian": true}, ...],
      "deserialize": [{"type": T, "hex": "00010000..."}, ...],
-     "attachments": [{"sequence_number": 1, "source_timestamp": 2, "gid": [16 ints]}]}
+     "attachments": [{"sequence_number": 1, "source_timestamp": 2, "gid": [16 ints]}],
+     "custom_hashes": [{"types": {T: msg text, ...}, "hash": T}]}
  -> {"hashes": {T: "RIHS01_..."}, "serialize": [hex, ...], "deserialize": [{...}, ...],
-     "attachments": [hex, ...]}
+     "attachments": [hex, ...], "custom_hashes": ["RIHS01_...", ...]}
 
 Message values are JSON objects with the ROS field names; arrays of numbers are lists.
 """
@@ -93,6 +94,18 @@ def attachment(entry):
     return payload.to_bytes().hex()
 
 
+def custom_hash(entry):
+    """The hash of a type from definitions given as .msg text, in a fresh Jazzy store."""
+    from rosbags.typesys import get_types_from_msg
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for name, text in entry["types"].items():
+        types.update(get_types_from_msg(text, name))
+    store.register(types)
+    return store.hash_rihs01(entry["hash"])
+
+
 def main():
     request = json.load(sys.stdin)
     reply = {
@@ -110,6 +123,7 @@ def main():
             for e in request.get("deserialize", [])
         ],
         "attachments": [attachment(e) for e in request.get("attachments", [])],
+        "custom_hashes": [custom_hash(e) for e in request.get("custom_hashes", [])],
     }
     json.dump(reply, sys.stdout)
 
