@@ -1,7 +1,7 @@
 //! D* Lite against an independent Dijkstra written here from the graph's definition, on
 //! random grids under random cost changes, start moves and window shifts (with the repair,
-//! the fresh-search rule and the restart after the goal leaves the window), plus fixed
-//! cases with costs worked out by hand.
+//! the fresh-search rule, the bounded replans after rises and the restart after the goal
+//! leaves the window), plus fixed cases with costs worked out by hand.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -238,6 +238,8 @@ struct Scenario {
     config: PlannerConfig,
     /// The planner's fresh-search fraction: 0 always repairs, infinity always restarts.
     fresh: f64,
+    /// Whether replans after cost rises may use the bounded forward search.
+    bounded: bool,
     ops: Vec<(Op, bool)>,
 }
 
@@ -268,10 +270,11 @@ fn scenario_strategy() -> impl Strategy<Value = Scenario> {
                 0.0f64..1.0,
                 config.clone(),
                 prop::sample::select(vec![0.0, 0.5, f64::INFINITY]),
+                prop::bool::weighted(0.7),
                 prop::collection::vec(op_strategy(), 1..14),
             )
         })
-        .prop_map(|(width, height, cells, start, goal, config, fresh, ops)| Scenario {
+        .prop_map(|(width, height, cells, start, goal, config, fresh, bounded, ops)| Scenario {
             width,
             height,
             cells,
@@ -279,6 +282,7 @@ fn scenario_strategy() -> impl Strategy<Value = Scenario> {
             goal,
             config,
             fresh,
+            bounded,
             ops,
         })
 }
@@ -302,6 +306,7 @@ fn run_scenario(s: &Scenario) {
     let new_planner = |cells: &[f32], start, goal| {
         let mut p = DStarLite::new(geometry, cells, start, goal, s.config).expect("valid input");
         p.set_fresh_fraction(s.fresh);
+        p.set_bounded_replans(s.bounded);
         p
     };
     let mut planner = new_planner(&s.cells, start, goal);
@@ -801,4 +806,98 @@ fn a_rise_near_the_goal_searches_afresh_exactly_like_a_new_planner() {
     assert_close(repaired.cost().unwrap(), expected.cost().unwrap(), "repair vs fresh");
     let reference = Reference::new(120, 120, 0.05, &costs, &config);
     check_against_reference(&mut never, &reference);
+}
+
+/// Rises only (hazards raised on the route ahead, some blocking) with the start moving
+/// along the path: the regime of the bounded replans, checked after every step.
+fn run_rises(cells: &[f32], w: usize, h: usize, steps: &[(usize, f64, usize, f32)]) {
+    let geometry = GridGeometry::new(w, h, 0.05, 0.0, 0.0);
+    let config = PlannerConfig::default();
+    let mut reference = Reference::new(w, h, 0.05, cells, &config);
+    let mut planner = DStarLite::new(geometry, cells, (0, 0), (w - 1, h - 1), config).unwrap();
+    planner.set_bounded_replans(true);
+    let Some(mut path) = check_against_reference(&mut planner, &reference) else { return };
+    for &(advance, at, radius, value) in steps {
+        let robot = path[advance.min(path.len() - 1)];
+        planner.move_start(robot).unwrap();
+        let (cx, cy) = path[pick(at, path.len())];
+        let mut changes = Vec::new();
+        for y in cy.saturating_sub(radius)..(cy + radius + 1).min(h) {
+            for x in cx.saturating_sub(radius)..(cx + radius + 1).min(w) {
+                let i = y * w + x;
+                let old = reference.costs[i];
+                if (x, y) != (w - 1, h - 1) && !old.is_nan() && value > old {
+                    changes.push((i, value));
+                    reference.costs[i] = value;
+                }
+            }
+        }
+        planner.update_costs(&changes).unwrap();
+        match check_against_reference(&mut planner, &reference) {
+            Some(next) => path = next,
+            None => return,
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 192, ..ProptestConfig::default() })]
+
+    #[test]
+    fn rises_ahead_of_a_moving_start_match_dijkstra(
+        (w, h, cells) in (2usize..=50, 2usize..=50).prop_flat_map(|(w, h)| {
+            let cells = prop::collection::vec((0.0f32..1.0, 0.0f32..1.0), w * h)
+                .prop_map(|v| v.into_iter().map(|(u, c)| cell_value(u, c, 0.15)).collect::<Vec<_>>());
+            (Just(w), Just(h), cells)
+        }),
+        steps in prop::collection::vec(
+            (0usize..6, 0.0f64..1.0, 0usize..4, prop::sample::select(vec![0.3f32, 0.7, 0.95, 1.0])),
+            1..12,
+        ),
+    ) {
+        run_rises(&cells, w, h, &steps);
+    }
+}
+
+#[test]
+fn a_bounded_replan_after_a_rise_expands_fewer_cells_than_a_fresh_search() {
+    let (g, costs) = rooms();
+    let config = PlannerConfig::default();
+    let (start, goal) = ((100, 100), (15, 10));
+    for fraction in [0.5, 0.9] {
+        let mut costs = costs.clone();
+        let mut p = DStarLite::new(g, &costs, start, goal, config).unwrap();
+        p.set_bounded_replans(true);
+        p.compute();
+        let path = p.path().unwrap();
+        let (cx, cy) = path[(path.len() as f64 * fraction) as usize];
+        let mut changes = Vec::new();
+        for y in cy - 3..=cy + 3 {
+            for x in cx - 3..=cx + 3 {
+                let value: f32 = if (x, y) == (cx, cy) { 1.0 } else { 0.8 };
+                let value = value.max(costs[y * 120 + x]);
+                costs[y * 120 + x] = value;
+                changes.push((y * 120 + x, value));
+            }
+        }
+        p.move_start(path[4]).unwrap();
+        p.update_costs(&changes).unwrap();
+        let replanned = p.compute();
+        let reference = Reference::new(120, 120, 0.05, &costs, &config);
+        check_against_reference(&mut p, &reference);
+        let mut fresh = DStarLite::new(g, &costs, path[4], goal, config).unwrap();
+        let fresh_outcome = fresh.compute();
+        assert!(
+            replanned.expanded() < fresh_outcome.expanded(),
+            "at {fraction} of the route: replan {} vs fresh {} expansions",
+            replanned.expanded(),
+            fresh_outcome.expanded()
+        );
+        // A fall afterwards goes back to D* Lite's repair, still exact.
+        let (fx, fy) = (cx + 1, cy);
+        costs[fy * 120 + fx] = 0.0;
+        p.update_costs(&[(fy * 120 + fx, 0.0)]).unwrap();
+        let reference = Reference::new(120, 120, 0.05, &costs, &config);
+        check_against_reference(&mut p, &reference);
+    }
 }

@@ -8,9 +8,15 @@
 //! below the start's) lies below [`DEFAULT_FRESH_FRACTION`] of the start's distance,
 //! `compute` searches afresh in place (same allocations) instead; `lac-bench plan`
 //! measures both sides of that rule.
+//!
+//! Optionally, while costs only rise after a finished search, `compute` answers with a
+//! forward A* guided by that search's distances instead (`forward`, `goal_bounds`), and
+//! D* Lite's repair stays queued until a cost falls, the window moves or the goal changes.
 
 use serde::Serialize;
 
+use super::forward::ForwardSearch;
+use super::goal_bounds::GoalBounds;
 use super::graph::NO_CELL;
 use super::queue::{Key, KeyQueue};
 use super::{CostGraph, PlanError, PlannerConfig};
@@ -79,6 +85,13 @@ pub struct DStarLite {
     /// Cells whose cost rose since the last `compute` started, with their `min(g, rhs)`.
     pub(super) rises: Vec<(u32, f64)>,
     fresh_fraction: f64,
+    /// Answer replans after cost rises with a forward search bounded by the last finished
+    /// search's distances (see [`DStarLite::compute`]).
+    bounded_replans: bool,
+    pub(super) bounds: GoalBounds,
+    forward: ForwardSearch,
+    /// The path of the last `compute` when a bounded replan answered it.
+    forward_path: Option<Vec<usize>>,
 }
 
 impl DStarLite {
@@ -114,6 +127,10 @@ impl DStarLite {
             epoch: 0,
             rises: Vec::new(),
             fresh_fraction: DEFAULT_FRESH_FRACTION,
+            bounded_replans: false,
+            bounds: GoalBounds::default(),
+            forward: ForwardSearch::default(),
+            forward_path: None,
         };
         planner.reset_search();
         Ok(planner)
@@ -161,6 +178,15 @@ impl DStarLite {
     /// `f64::INFINITY` searches afresh after every rise.
     pub fn set_fresh_fraction(&mut self, fraction: f64) {
         self.fresh_fraction = fraction;
+    }
+
+    /// Turns bounded replans on or off (the default); off, every `compute` after a change
+    /// runs D* Lite's own repair (or its fresh search, per the fresh fraction). Measured on
+    /// `lac-bench plan` they lose to the repair for rises near the robot and win little
+    /// elsewhere: on an 8-connected grid many routes tie within a rise's detour cost, and
+    /// the bounds are only sharpened along the forward searches, so they stay off for now.
+    pub fn set_bounded_replans(&mut self, on: bool) {
+        self.bounded_replans = on;
     }
 
     /// Sets a new goal. The search tree is rooted at the goal, so this starts it afresh.
@@ -212,6 +238,11 @@ impl DStarLite {
         };
         let mut relevant = Vec::with_capacity(changes.len());
         for &(index, value) in changes {
+            if value < self.graph.effective(index) {
+                self.bounds.invalidate();
+            } else {
+                self.bounds.note_rise();
+            }
             if index == self.goal || reached(self, index) {
                 relevant.push((index, value));
             } else {
@@ -253,11 +284,25 @@ impl DStarLite {
 
     /// Runs (or resumes) the search until the start's cost is known or proven infinite.
     /// Terminates: without a budget each vertex is expanded at most twice per call.
+    ///
+    /// With bounded replans on, when costs have only risen since the last finished search
+    /// (and no budget is set), the answer comes from a forward A* from the start whose heuristic is that search's
+    /// distances to the goal (exact lower bounds after rises, see `goal_bounds`): it
+    /// expands the cells whose best route is within the rise of the optimum instead of
+    /// everything the rise cuts off from the goal. D* Lite's own repair waits, queued,
+    /// until a cost falls, the window moves or the goal changes.
     pub fn compute(&mut self) -> PlanOutcome {
         let (start, goal) = (self.start, self.goal);
+        self.forward_path = None;
         if start != goal && !(self.graph.is_passable(start) && self.graph.is_passable(goal)) {
             return self.finish(PlanOutcome::NoPath { expanded: 0 });
         }
+        if self.bounded_replans && self.max_expansions.is_none() && self.bounds.usable() {
+            return self.compute_bounded();
+        }
+        // The search below changes g, which the goal bounds read: they hold again once it
+        // finishes.
+        self.bounds.invalidate();
         if self.rise_near_goal() {
             tracing::debug!("cost rise near the goal: searching afresh");
             self.reset_search();
@@ -314,6 +359,8 @@ impl DStarLite {
         }
         let cost = self.rhs[start];
         let outcome = if cost.is_finite() {
+            let cost_key = self.g[start].min(cost);
+            self.bounds.sync(&self.graph, start, goal, cost_key);
             PlanOutcome::Found { cost, expanded }
         } else {
             PlanOutcome::NoPath { expanded }
@@ -326,6 +373,9 @@ impl DStarLite {
     /// last `compute` found no path or anything changed since it ran.
     pub fn path(&self) -> Option<Vec<(usize, usize)>> {
         let Some(PlanOutcome::Found { .. }) = self.outcome else { return None };
+        if let Some(cells) = &self.forward_path {
+            return Some(cells.iter().map(|&c| self.graph.cell_of(c)).collect());
+        }
         let mut cells = vec![self.graph.cell_of(self.start)];
         let mut current = self.start;
         while current != self.goal {
@@ -364,7 +414,26 @@ impl DStarLite {
         outcome
     }
 
+    /// The bounded replan of [`compute`](Self::compute): forward A* from the start with the
+    /// goal bounds as heuristic, then the Adaptive A* raise of the bounds.
+    fn compute_bounded(&mut self) -> PlanOutcome {
+        let (graph, g, bounds) = (&self.graph, &self.g, &self.bounds);
+        let (found, expanded) =
+            self.forward.run(graph, self.start, self.goal, |s| bounds.bound(g, graph, s));
+        let outcome = match found {
+            Some(path) => {
+                self.bounds.raise(&self.g, &self.graph, path.cost, self.forward.settled());
+                self.forward_path = Some(path.cells);
+                PlanOutcome::Found { cost: path.cost, expanded }
+            }
+            None => PlanOutcome::NoPath { expanded },
+        };
+        tracing::debug!(?outcome, "bounded replan");
+        self.finish(outcome)
+    }
+
     fn reset_search(&mut self) {
+        self.bounds.invalidate();
         self.g.fill(INF);
         self.rhs.fill(INF);
         self.queue.clear();

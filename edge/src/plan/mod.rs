@@ -5,6 +5,8 @@
 mod config;
 mod dstar_lite;
 mod error;
+mod forward;
+mod goal_bounds;
 mod graph;
 mod grid_file;
 mod path;

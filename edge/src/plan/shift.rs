@@ -60,6 +60,7 @@ impl DStarLite {
             return Ok(changes.len());
         }
         self.sync_key_modifier();
+        self.bounds.invalidate();
         // Leaving cells become impassable first, so the cells that stay stop relying on
         // them; only reached cells (finite g) can be relied on.
         let leaving: Vec<(usize, f32)> = (0..self.graph.len())

@@ -2,8 +2,9 @@
 //! initial plan; replans after a new 1 m hazard blob appears on the path of the moving
 //! robot near it, half-way and near the goal; and a rolling-window recentre with the search
 //! carried across - each against A* from scratch (`pathfinding`) on the same graph and
-//! against our own planner built from scratch. Replans also report the repair alone and
-//! the fresh search in place, the two sides of the planner's fresh-search rule.
+//! against our own planner built from scratch. Replans also report D* Lite's repair alone
+//! and its fresh search in place, the two sides of its fresh-search rule, and the same
+//! drive with the planner's bounded replans on (`bounded_ms`).
 
 use std::time::Instant;
 
@@ -167,6 +168,9 @@ struct Samples {
     astar_ms: Vec<f64>,
     scratch_ms: Vec<f64>,
     repair_ms: Vec<f64>,
+    /// The same drive with bounded replans on.
+    bounded_ms: Vec<f64>,
+    bounded_expanded: Vec<f64>,
     fresh_in_place_ms: Vec<f64>,
     expanded: Vec<f64>,
     astar_expanded: Vec<f64>,
@@ -195,6 +199,7 @@ impl Samples {
             "resolution_m": RESOLUTION,
             "runs": self.ours_ms.len(),
             "ours_ms": round(ours),
+            "ours_max_ms": round(self.ours_ms.iter().copied().fold(0.0, f64::max)),
             "astar_ms": round(astar),
             "speedup": round(astar / ours),
             "expanded": median(&mut self.expanded),
@@ -209,6 +214,8 @@ impl Samples {
             out["changed_cells"] = median(&mut self.changed_cells).into();
         }
         if !self.repair_ms.is_empty() {
+            out["bounded_ms"] = round(median(&mut self.bounded_ms)).into();
+            out["bounded_expanded"] = median(&mut self.bounded_expanded).into();
             out["repair_only_ms"] = round(median(&mut self.repair_ms)).into();
             out["fresh_in_place_ms"] = round(median(&mut self.fresh_in_place_ms)).into();
         }
@@ -263,6 +270,9 @@ pub fn run(json: bool) -> anyhow::Result<()> {
         let mut world = world.clone();
         let mut planner = DStarLite::new(geometry, &world, start, goal, config)?;
         planner.compute();
+        // The same drive with bounded replans on (forward A* on the first search's bounds).
+        let mut bounded = planner.clone();
+        bounded.set_bounded_replans(true);
         let mut samples = Samples::default();
         for _ in 0..DRIVE_STEPS {
             let Some(path) = planner.path() else { bail!("{case}: the drive lost its path") };
@@ -294,6 +304,13 @@ pub fn run(json: bool) -> anyhow::Result<()> {
                     bail!("{case}: a side of the fresh-search rule found no path");
                 }
             }
+            let t = Instant::now();
+            bounded.move_start(robot)?;
+            bounded.update_costs(&changes)?;
+            let bounded_outcome = bounded.compute();
+            let _ = bounded.path();
+            samples.bounded_ms.push(ms(t));
+            samples.bounded_expanded.push(bounded_outcome.expanded() as f64);
 
             let t = Instant::now();
             planner.move_start(robot)?;
@@ -321,6 +338,7 @@ pub fn run(json: bool) -> anyhow::Result<()> {
             samples.changed_cells.push(changes.len() as f64);
             samples.agree(outcome.cost(), astar_cost)?;
             samples.agree(outcome.cost(), fresh_outcome.cost())?;
+            samples.agree(outcome.cost(), bounded_outcome.cost())?;
         }
         if samples.ours_ms.is_empty() {
             bail!("{case}: the path was too short to place a blob");
