@@ -65,7 +65,8 @@ fn every_synonym_maps_onto_the_objects_its_rule_names() {
                 o.sign.as_ref().map(|s| s.text.split_whitespace().collect::<Vec<_>>().join(" "))
             })
             .collect();
-        for object in scenario.world.objects() {
+        // A part of another object ("danger sign header") is seen as that object.
+        for object in scenario.world.objects().iter().filter(|o| o.part_of.is_none()) {
             let annotation = Annotation {
                 instance_id: 1,
                 label: object.label.clone(),
