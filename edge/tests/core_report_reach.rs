@@ -25,8 +25,7 @@ fn config(reach: ReachMode) -> EdgeConfig {
     map.gaussian.reach = reach;
     map.gaussian.max_reach_m = MAX_REACH_M;
     map.inflation.enabled = false;
-    let mut config = EdgeConfig::default();
-    config.map = map;
+    let mut config = EdgeConfig { map, ..EdgeConfig::default() };
     config.keyframe.enabled = false;
     config
 }
