@@ -8,6 +8,7 @@ pub mod output;
 pub mod pictures;
 pub mod plan;
 pub mod runner;
+pub mod success;
 pub mod sweep;
 
 pub use method::Method;

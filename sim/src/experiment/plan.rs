@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::method::Method;
 use super::runner::{RunConfig, RunResult, RunSpec, run_once};
+use super::success::SuccessRule;
 use crate::scenario::Scenario;
 
 /// Every run of an experiment and its summary.
@@ -34,6 +35,10 @@ pub struct TableRow {
     pub runs: usize,
     pub collisions: usize,
     pub timeouts: usize,
+    /// Successes whose true pose also ended within the goal tolerance (all of them under
+    /// the true-pose rule; fewer when arrival is judged on the drifting believed pose).
+    #[serde(default)]
+    pub true_pose_successes: usize,
 }
 
 /// Seed of run `run` of `method` on scenario number `scenario`; a method beyond the paper
@@ -98,6 +103,10 @@ pub fn run_experiment(
                 runs: of.len(),
                 collisions: of.iter().filter(|r| r.collision.is_some()).count(),
                 timeouts: of.iter().filter(|r| r.timed_out).count(),
+                true_pose_successes: of
+                    .iter()
+                    .filter(|r| r.success && r.goal_distance.true_m <= goal_tolerance(scenario, r))
+                    .count(),
             });
         }
     }
@@ -112,8 +121,28 @@ pub fn run_experiment(
     })
 }
 
-/// The success table in the paper's layout: methods as rows, scenarios as columns.
+/// The goal tolerance of the route `run` drove.
+fn goal_tolerance(scenario: &Scenario, run: &RunResult) -> f64 {
+    scenario.routes.iter().find(|r| r.name == run.route).map_or(0.0, |r| r.goal_tolerance)
+}
+
+/// The success table in the paper's layout: methods as rows, scenarios as columns. When
+/// arrival was judged on the believed pose (drifting odometry), a second table gives the
+/// successes whose true pose also ended within the goal tolerance.
 pub fn format_table(result: &ExperimentResult) -> String {
+    let mut out = cell_table(result, |r| r.successes);
+    if result.runs.iter().any(|r| r.success_rule == SuccessRule::BelievedPose) {
+        out.push_str(
+            "\nsuccess judged at the goal the robot believed it reached (drifting odometry);\n\
+             of those, true pose within the goal tolerance:\n",
+        );
+        out.push_str(&cell_table(result, |r| r.true_pose_successes));
+    }
+    out
+}
+
+/// A methods x scenarios table of `count(row)/runs`.
+fn cell_table(result: &ExperimentResult, count: impl Fn(&TableRow) -> usize) -> String {
     let mut out = String::new();
     let width = 12usize.max(result.scenarios.iter().map(String::len).max().unwrap_or(0) + 2);
     let name_width =
@@ -130,7 +159,7 @@ pub fn format_table(result: &ExperimentResult) -> String {
                 .table
                 .iter()
                 .find(|r| r.method == m && &r.scenario == s)
-                .map(|r| format!("{}/{}", r.successes, r.runs))
+                .map(|r| format!("{}/{}", count(r), r.runs))
                 .unwrap_or_default();
             out.push_str(&format!("{cell:>width$}"));
         }

@@ -1,7 +1,7 @@
 //! One simulated run: the world, the robot, the camera and the edge core in one loop on
 //! a virtual clock, with the reasoner's latency modelled in simulated time. The outcome
 //! (success, collision, hazard zone entered, timing, events and clearances) comes from
-//! the simulation alone.
+//! the simulation alone; arrival is judged by [`super::success`].
 
 use std::collections::BTreeMap;
 
@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::e2map::{E2MapConfig, event_gaussians, prebuilt_map};
 use super::method::Method;
+use super::success::{GoalDistances, SuccessRule, arrived};
 use crate::collision::{clearance_to, is_obstacle};
 use crate::geom::PlanarPose;
 use crate::perception::{HazardScore, PerceptionProfile, RunPerception};
@@ -84,10 +85,18 @@ pub struct RunResult {
     /// The hazard zone the robot entered after being warned (a failure, like a collision).
     pub entered_hazard_zone: Option<HazardZoneEntry>,
     pub timed_out: bool,
-    /// The edge stopped at the goal as its drifting odometry placed it, but the robot is
-    /// outside the goal tolerance (a failure, not a timeout).
+    /// The edge stopped at the goal as its drifting odometry placed it, but the true pose
+    /// is outside the goal tolerance. A success under [`SuccessRule::BelievedPose`] (the
+    /// rule when odometry drifts), reported so the localisation error stays visible.
     #[serde(default)]
     pub stopped_off_goal: bool,
+    /// The pose arrival was judged on: `true_pose`, or `believed_pose` when the edge's
+    /// odometry drifts.
+    #[serde(default)]
+    pub success_rule: SuccessRule,
+    /// Where the run ended: true and believed distance to the goal, localisation error.
+    #[serde(default)]
+    pub goal_distance: GoalDistances,
     pub time_s: f64,
     pub path_length_m: f64,
     /// Smallest footprint clearance to each hazard object (objects that events move).
@@ -227,18 +236,23 @@ pub fn run_once(
     let mut min_clearance: BTreeMap<String, f64> = BTreeMap::new();
     let mut rng = SmallRng::seed_from_u64(spec.seed ^ 0x9e37_79b9_7f4a_7c15);
     let mut perception = RunPerception::new(&config.perception, spec.seed);
-    let mut stopped_off_goal = false;
+    let rule = SuccessRule::for_run(perception.pose_drifts());
+    let goal = route.goal;
+    // The position the edge was last given (its belief), and whether it stopped there.
+    let mut believed = start;
+    let (mut stopped, mut true_arrival) = (false, false);
     let mut pending: Vec<(f64, HazardReport)> = Vec::new();
     let frame_period = 1.0 / config.camera_rate_hz;
     let (mut next_frame, mut seq) = (0.0f64, 0u64);
     let mut trajectory = vec![(start.x, start.y)];
     let mut strip: Vec<StripFrame> = Vec::new();
     let mut candidates: Vec<StripFrame> = Vec::new();
-    let mut success = false;
     let mut near_missed: Vec<usize> = Vec::new();
     let mut added = 0usize;
     let mut reports = 0u64;
-    while !stepper.timed_out() {
+    // The stepper stops counting time-outs once the true pose has been within the goal
+    // tolerance; under the believed-pose rule the run goes on, so the limit is checked here.
+    while stepper.time() <= route.time_limit_s {
         let t = stepper.time();
         if t + 1e-9 >= next_frame {
             pending.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -253,6 +267,8 @@ pub fn run_once(
             perception.degrade_frame(&mut rendered);
             let mut frame = rendered.to_rgbd(&edge.robot_id);
             frame.header.base_in_world = perception.reported_pose(frame.header.base_in_world);
+            let [bx, by, _] = frame.header.base_in_world.translation;
+            believed = crate::geom::Vec2::new(bx, by);
             frame.header.stamp = t;
             seq += 1;
             let out = core.on_frame(&frame, t)?;
@@ -272,9 +288,7 @@ pub fn run_once(
             }
             if matches!(out.plan, PlanState::Reached) {
                 // With drifting odometry the edge may stop where it only believes the goal is.
-                success = !perception.pose_drifts()
-                    || route.is_reached(stepper.robot().pose().position());
-                stopped_off_goal = !success;
+                stopped = true;
                 break;
             }
             next_frame += frame_period;
@@ -346,8 +360,8 @@ pub fn run_once(
                 }
             }
         }
-        if step.reached_goal {
-            success = true;
+        if step.reached_goal && rule.ends_on_true_arrival() {
+            true_arrival = true;
             break;
         }
     }
@@ -367,6 +381,9 @@ pub fn run_once(
     let collision = stepper.collisions().first().cloned();
     let entered_hazard_zone = stepper.zone_entry().cloned();
     let failed = collision.is_some() || entered_hazard_zone.is_some();
+    let goal_distance = GoalDistances::new(stepper.robot().pose().position(), believed, goal);
+    let success = arrived(rule, goal_distance, route.goal_tolerance, stopped, true_arrival);
+    let stopped_off_goal = stopped && !route.is_reached(stepper.robot().pose().position());
     Ok(RunResult {
         scenario: scenario.name.clone(),
         route: route.name.clone(),
@@ -374,8 +391,10 @@ pub fn run_once(
         run: spec.run,
         seed: spec.seed,
         success: success && !failed,
-        timed_out: !success && !failed && !stopped_off_goal,
+        timed_out: !success && !failed && !stopped,
         stopped_off_goal,
+        success_rule: rule,
+        goal_distance,
         collision,
         entered_hazard_zone,
         time_s: stepper.time(),
