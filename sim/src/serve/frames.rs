@@ -1,9 +1,11 @@
 //! The render thread: turns world snapshots into wire RGB-D frames (with the ground-truth
 //! label image) stamped with simulated time, and hands the encoded bytes to a sink (the
-//! zenoh publisher in the shell). Rendering is CPU heavy and stays off the async runtime.
+//! zenoh publisher in the shell). It also tells the world loop which hazard zones'
+//! warnings each frame showed, so they are armed as in the experiment. Rendering is CPU
+//! heavy and stays off the async runtime.
 
 use std::sync::Arc;
-use std::sync::mpsc::Receiver;
+use std::sync::mpsc::{Receiver, Sender};
 use std::thread::JoinHandle;
 
 use tracing::warn;
@@ -11,6 +13,8 @@ use tracing::warn;
 use super::state::{Counters, SharedState};
 use crate::render::Renderer;
 use crate::robot::Robot;
+use crate::scenario::HazardZone;
+use crate::stepper::warnings_in_view;
 use crate::world::World;
 
 /// One frame to render: the world and robot at simulated time `stamp`.
@@ -22,33 +26,70 @@ pub struct RenderJob {
     pub stamp: f64,
 }
 
+/// Hazard zones (indices in the scenario) whose warning the frame stamped `stamp` showed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeenWarnings {
+    pub zones: Vec<usize>,
+    pub stamp: f64,
+}
+
+/// One rendered job: the encoded wire frame and the warnings it showed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderedJob {
+    pub bytes: Vec<u8>,
+    pub warnings: SeenWarnings,
+}
+
 /// Where encoded frames go.
 pub type FrameSink = Box<dyn FnMut(Vec<u8>) -> Result<(), String> + Send>;
 
-/// Renders one job into the encoded wire frame of robot `robot_id`.
+/// What the render thread needs besides its jobs.
+pub struct RenderSetup {
+    pub renderer: Renderer,
+    pub robot_id: String,
+    /// The scenario's hazard zones.
+    pub zones: Vec<HazardZone>,
+    /// Where the warnings seen go (the world loop); nothing is sent for frames that
+    /// showed none.
+    pub warnings: Sender<SeenWarnings>,
+}
+
+/// Renders one job into the encoded wire frame of robot `robot_id`, with the warnings of
+/// `zones` it shows.
 pub fn render_frame(
     renderer: &Renderer,
     job: &RenderJob,
     robot_id: &str,
-) -> Result<Vec<u8>, String> {
+    zones: &[HazardZone],
+) -> Result<RenderedJob, String> {
     let rendered = renderer.render_robot(&job.world, &job.robot, job.seq);
+    let warnings =
+        SeenWarnings { zones: warnings_in_view(zones, &job.world, &rendered), stamp: job.stamp };
     let mut frame = rendered.to_rgbd(robot_id);
     frame.header.stamp = job.stamp;
     frame.header.seq = job.seq;
-    frame.encode().map_err(|e| e.to_string())
+    let bytes = frame.encode().map_err(|e| e.to_string())?;
+    Ok(RenderedJob { bytes, warnings })
 }
 
 /// Starts the render thread; it ends when the job sender is dropped.
 pub fn spawn_renderer(
-    renderer: Renderer,
-    robot_id: String,
+    setup: RenderSetup,
     jobs: Receiver<RenderJob>,
     mut sink: FrameSink,
     shared: Arc<SharedState>,
 ) -> std::io::Result<JoinHandle<()>> {
+    let RenderSetup { renderer, robot_id, zones, warnings } = setup;
     std::thread::Builder::new().name("lac-sim-render".into()).spawn(move || {
         while let Ok(job) = jobs.recv() {
-            let result = render_frame(&renderer, &job, &robot_id).and_then(&mut sink);
+            let result = render_frame(&renderer, &job, &robot_id, &zones).and_then(|r| {
+                // The camera saw the warning whether or not the frame gets published; a
+                // closed channel means the world loop has stopped.
+                if !r.warnings.zones.is_empty() {
+                    let _ = warnings.send(r.warnings);
+                }
+                sink(r.bytes)
+            });
             match result {
                 Ok(()) => Counters::bump(&shared.counters.frames_published),
                 Err(e) => {

@@ -16,7 +16,7 @@ use zenoh::sample::SampleKind;
 
 use super::clock::SimClock;
 use super::config::{ServeConfig, sim_status_key};
-use super::frames::{FrameSink, RenderJob, spawn_renderer};
+use super::frames::{FrameSink, RenderJob, RenderSetup, SeenWarnings, spawn_renderer};
 use super::observed::EdgeObservations;
 use super::publish::{publish_goals, publish_status};
 use super::snapshot::CoreSnapshot;
@@ -36,7 +36,7 @@ pub struct ServeOptions {
     pub config: ServeConfig,
     /// Publish the route goal whenever the edge's token appears.
     pub publish_goal: bool,
-    /// Stop serving once the run finished (goal, collision or time limit).
+    /// Stop serving once the run finished (goal, collision, hazard zone or time limit).
     pub exit_on_finish: bool,
 }
 
@@ -84,7 +84,14 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
         .map_err(zerr("cannot declare the frame publisher"))?;
     let sink: FrameSink = Box::new(move |bytes| rgbd.put(bytes).wait().map_err(|e| e.to_string()));
     let (job_tx, job_rx) = mpsc::sync_channel::<RenderJob>(0);
-    let render_thread = spawn_renderer(renderer, id.to_string(), job_rx, sink, shared.clone())
+    let (warnings_tx, warnings_rx) = mpsc::channel::<SeenWarnings>();
+    let setup = RenderSetup {
+        renderer,
+        robot_id: id.to_string(),
+        zones: stepper.hazard_zones().to_vec(),
+        warnings: warnings_tx,
+    };
+    let render_thread = spawn_renderer(setup, job_rx, sink, shared.clone())
         .context("cannot start the render thread")?;
 
     let limits = Limits::default();
@@ -199,6 +206,7 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
         shared: shared.clone(),
         commands: cmd_rx,
         render: job_tx,
+        warnings: warnings_rx,
         camera_rate_hz: config.camera_rate_hz,
         on_finish: exit_on_finish.then(|| {
             Box::new(move || {
@@ -276,6 +284,7 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
         sim_time_s = final_status.core.sim_time_s,
         goal_reached = final_status.core.goal_reached,
         collisions = final_status.core.collisions.len(),
+        hazard_zone = final_status.core.entered_hazard_zone.as_ref().map(|e| e.zone.as_str()),
         timed_out = final_status.core.timed_out,
         frames_published = final_status.frames_published,
         "simulator stopped"

@@ -1,16 +1,29 @@
 //! The simulated part of `lac-sim serve`'s `/status`: the stepper's state at one instant
-//! (pose, velocities, watchdog, collisions, goal, time limit, fired events) as JSON.
+//! (pose, velocities, watchdog, collisions, hazard zones, goal, time limit, fired events)
+//! as JSON.
 
 use lac_shared::VelocityCommand;
 use serde::Serialize;
 
-use crate::stepper::{CollisionInfo, WorldStepper};
+use crate::stepper::{CollisionInfo, HazardZoneEntry, WorldStepper};
 
 /// A fired event as shown in the status.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EventRecord {
     pub name: String,
     pub time_s: f64,
+}
+
+/// A hazard zone of the scenario and when its warning was first seen.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ZoneRecord {
+    pub name: String,
+    /// Whether the zone has a warning; one without counts from the start.
+    pub has_warning: bool,
+    /// When the warning was first seen in a rendered frame (`None`: not yet, or none).
+    pub warned_at_s: Option<f64>,
+    /// Entering the zone now fails the run (no warning needed, or its warning was seen).
+    pub armed: bool,
 }
 
 /// A planar pose for the status.
@@ -58,14 +71,18 @@ pub struct CoreSnapshot {
     /// No command is driving the robot because the last one is too old (or none came).
     pub watchdog_stopped: bool,
     pub collisions: Vec<CollisionInfo>,
-    /// The robot hit something and no longer moves.
+    /// The scenario's hazard zones, in file order.
+    pub hazard_zones: Vec<ZoneRecord>,
+    /// The hazard zone the robot entered after being warned (a failure, like a collision).
+    pub entered_hazard_zone: Option<HazardZoneEntry>,
+    /// The robot hit something or entered a hazard zone and no longer moves.
     pub halted: bool,
     pub goal: GoalRecord,
     pub goal_reached: bool,
     pub goal_time_s: Option<f64>,
     pub timed_out: bool,
     pub time_limit_s: f64,
-    /// Goal reached, collision or time limit passed.
+    /// Goal reached, collision, hazard zone entered or time limit passed.
     pub finished: bool,
     pub events: Vec<EventRecord>,
 }
@@ -84,6 +101,21 @@ impl CoreSnapshot {
             last_cmd_age_s: stepper.command_age(),
             watchdog_stopped: stepper.watchdog_stopped(),
             collisions: stepper.collisions().to_vec(),
+            hazard_zones: stepper
+                .hazard_zones()
+                .iter()
+                .enumerate()
+                .map(|(i, z)| {
+                    let warned_at_s = stepper.zone_warned_at(i);
+                    ZoneRecord {
+                        name: z.name.clone(),
+                        has_warning: z.warning.is_some(),
+                        warned_at_s,
+                        armed: z.warning.is_none() || warned_at_s.is_some(),
+                    }
+                })
+                .collect(),
+            entered_hazard_zone: stepper.zone_entry().cloned(),
             halted: stepper.halted(),
             goal: GoalRecord {
                 x: route.goal.x,

@@ -1,6 +1,7 @@
 //! The real-time loop around the world stepper: steps physics to the clock's simulated time,
-//! applies the newest command, offers frames to the render thread at the camera rate
-//! (counting skipped ones when behind or busy), and refreshes the shared snapshot.
+//! applies the newest command and the hazard-zone warnings the render thread saw, offers
+//! frames to the render thread at the camera rate (counting skipped ones when behind or
+//! busy), and refreshes the shared snapshot.
 
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
@@ -10,7 +11,7 @@ use tracing::info;
 
 use lac_shared::VelocityCommand;
 
-use super::frames::RenderJob;
+use super::frames::{RenderJob, SeenWarnings};
 use super::snapshot::CoreSnapshot;
 use super::state::{SharedState, lock};
 use crate::stepper::WorldStepper;
@@ -27,8 +28,11 @@ pub struct WorldLoop {
     pub shared: Arc<SharedState>,
     pub commands: Receiver<VelocityCommand>,
     pub render: SyncSender<RenderJob>,
+    /// Warnings of hazard zones the rendered frames showed: a zone counts as entered only
+    /// after its warning was seen, as in the experiment.
+    pub warnings: Receiver<SeenWarnings>,
     pub camera_rate_hz: f64,
-    /// Called once when the run finishes (goal, collision or time limit).
+    /// Called once when the run finishes (goal, collision, hazard zone or time limit).
     pub on_finish: Option<Box<dyn FnOnce() + Send>>,
 }
 
@@ -55,6 +59,9 @@ impl WorldLoop {
             if let Some(cmd) = self.commands.try_iter().last() {
                 let t = self.stepper.time();
                 self.stepper.apply_command(cmd, t);
+            }
+            for seen in self.warnings.try_iter() {
+                self.stepper.note_warnings_seen(&seen.zones, seen.stamp);
             }
             if !clock.is_paused() {
                 self.stepper.advance_to(clock.sim_at(now), MAX_STEPS_PER_ITERATION);
@@ -86,6 +93,7 @@ impl WorldLoop {
                     sim_time_s = s.sim_time_s,
                     goal_reached = s.goal_reached,
                     collisions = s.collisions.len(),
+                    hazard_zone = s.entered_hazard_zone.as_ref().map(|e| e.zone.as_str()),
                     timed_out = s.timed_out,
                     "run finished"
                 );

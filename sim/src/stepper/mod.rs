@@ -7,10 +7,12 @@
 mod event_log;
 mod outcome;
 mod settings;
+mod warnings;
 
 pub use event_log::{EventLog, EventRecord};
 pub use outcome::{CollisionInfo, HazardZoneEntry, StepOutcome};
 pub use settings::{DEFAULT_CMD_TIMEOUT_S, DEFAULT_PHYSICS_DT_S, StepperError, StepperSettings};
+pub use warnings::warnings_in_view;
 
 use lac_shared::VelocityCommand;
 
@@ -141,21 +143,29 @@ impl WorldStepper {
     /// warning counts as seen once a frame shows at least the zone's
     /// `warning_min_pixels` of it (the label image holds only unobstructed pixels).
     pub fn note_camera_view(&mut self, frame: &RenderedFrame) {
-        for (zone, warned) in self.zones.iter().zip(&mut self.warned_at) {
-            let Some(warning) = zone.warning else { continue };
-            if warned.is_some() {
+        let seen = warnings_in_view(&self.zones, &self.world, frame);
+        self.note_warnings_seen(&seen, self.time_s);
+    }
+
+    /// Records that the warnings of `zones` (indices in the scenario, as
+    /// [`warnings_in_view`] lists them) were seen in a frame stamped `seen_at_s`; zones
+    /// already warned of keep their first time, unknown indices are ignored. For drivers
+    /// that render on another thread: entering a zone counts from the next step on.
+    pub fn note_warnings_seen(&mut self, zones: &[usize], seen_at_s: f64) {
+        for &z in zones {
+            let (Some(zone), Some(warned)) = (self.zones.get(z), self.warned_at.get_mut(z)) else {
                 continue;
-            }
-            let root = self.world.root_of(warning);
-            let seen = frame.annotations.iter().any(|a| {
-                a.pixel_count >= zone.warning_min_pixels
-                    && self.world.index_of_instance(a.instance_id) == Some(root)
-            });
-            if seen {
-                *warned = Some(self.time_s);
-                tracing::debug!(zone = %zone.name, time = self.time_s, "hazard zone warning seen");
+            };
+            if zone.warning.is_some() && warned.is_none() {
+                *warned = Some(seen_at_s);
+                tracing::debug!(zone = %zone.name, time = seen_at_s, "hazard zone warning seen");
             }
         }
+    }
+
+    /// The scenario's hazard zones, in file order.
+    pub fn hazard_zones(&self) -> &[HazardZone] {
+        &self.zones
     }
 
     /// When the warning of hazard zone `zone` (index in the scenario) was first seen.
