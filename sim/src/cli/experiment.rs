@@ -66,14 +66,17 @@ pub struct RunArgs {
 }
 
 /// The run configuration with the perception profile named on the command line.
-fn with_perception(mut config: RunConfig, arg: Option<&str>) -> anyhow::Result<RunConfig> {
+pub(super) fn with_perception(
+    mut config: RunConfig,
+    arg: Option<&str>,
+) -> anyhow::Result<RunConfig> {
     if let Some(arg) = arg {
         config.perception = PerceptionProfile::from_arg(arg)?;
     }
     Ok(config)
 }
 
-fn load_config(path: Option<&PathBuf>) -> anyhow::Result<RunConfig> {
+pub(super) fn load_config(path: Option<&PathBuf>) -> anyhow::Result<RunConfig> {
     match path {
         None => Ok(RunConfig::default()),
         Some(p) => {
@@ -84,7 +87,10 @@ fn load_config(path: Option<&PathBuf>) -> anyhow::Result<RunConfig> {
     }
 }
 
-fn parse_list<T>(s: &str, f: impl Fn(&str) -> Result<T, String>) -> anyhow::Result<Vec<T>> {
+pub(super) fn parse_list<T>(
+    s: &str,
+    f: impl Fn(&str) -> Result<T, String>,
+) -> anyhow::Result<Vec<T>> {
     s.split(',')
         .filter(|p| !p.trim().is_empty())
         .map(|p| f(p.trim()).map_err(anyhow::Error::msg))
@@ -141,72 +147,6 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     } else {
         print!("{}", format_table(&result));
         println!("map layers (.npy, .pgm + .yaml) and pictures in {}", a.out.display());
-    }
-    Ok(())
-}
-
-#[derive(Debug, Args)]
-pub struct SweepArgs {
-    #[arg(long, default_value = "danger_sign,dynamic_door,seated_chair")]
-    pub scenarios: String,
-    /// Factors applied to the fixed sigmas (0.15, 0.20, 0.25 m).
-    #[arg(long, default_value = "0.25,0.5,0.75,1,1.5")]
-    pub sigma_scales: String,
-    /// Temperatures T of the Weber-Fechner sigma `sigma_k ln(a / T)`.
-    #[arg(long, default_value = "0.1,0.3,0.5")]
-    pub temperatures: String,
-    #[arg(long, default_value_t = 0.1)]
-    pub sigma_k: f64,
-    /// Modelled VLM latencies (s).
-    #[arg(long, default_value = "1,4,8,16")]
-    pub latencies: String,
-    /// Multiples of each perception error parameter's realistic value to sweep, one
-    /// parameter at a time on the base profile (empty: no perception sweep).
-    #[arg(long, default_value = "0,1,2")]
-    pub perception_factors: String,
-    /// Base perception profile of every point: `perfect`, `realistic` or a file.
-    #[arg(long)]
-    pub perception: Option<String>,
-    /// Runs per scenario and point (alternating directions).
-    #[arg(long, default_value_t = 2)]
-    pub runs: usize,
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    #[arg(long, default_value = "out/sweep")]
-    pub out: PathBuf,
-    #[arg(long)]
-    pub json: bool,
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-}
-
-pub fn sweep(a: SweepArgs) -> anyhow::Result<()> {
-    use lac_sim::experiment::sweep::{
-        SweepPlan, format_sweep, perception_sweep, plot_sweep, run_sweep,
-    };
-    let scenarios =
-        parse_list(&a.scenarios, |s| Scenario::load_or_builtin(s).map_err(|e| e.to_string()))?;
-    let numbers = |s: &str| parse_list(s, |v| v.parse::<f64>().map_err(|e| format!("{v:?}: {e}")));
-    let plan = SweepPlan {
-        sigma_scales: numbers(&a.sigma_scales)?,
-        temperatures: numbers(&a.temperatures)?,
-        sigma_k_m: a.sigma_k,
-        latencies_s: numbers(&a.latencies)?,
-        perception: perception_sweep(&numbers(&a.perception_factors)?),
-        runs: a.runs,
-        seed: a.seed,
-    };
-    let config = with_perception(load_config(a.config.as_ref())?, a.perception.as_deref())?;
-    let oracle = SceneOracle::from_settings(OracleSettings::default(), std::path::Path::new("."))?;
-    let points = run_sweep(&scenarios, &config, &plan, &oracle)?;
-    std::fs::create_dir_all(&a.out)?;
-    std::fs::write(a.out.join("sweep.json"), serde_json::to_vec_pretty(&points)?)?;
-    plot_sweep(&points).save(a.out.join("sweep.png"))?;
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&points)?);
-    } else {
-        print!("{}", format_sweep(&points));
-        println!("\nsweep.json and sweep.png in {}", a.out.display());
     }
     Ok(())
 }

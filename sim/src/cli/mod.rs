@@ -4,6 +4,7 @@ mod experiment;
 mod render;
 mod render_bench;
 mod serve;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -20,9 +21,9 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Runs of one scenario file with one method; also writes the final map layers.
     Run(experiment::RunArgs),
-    /// LaC's success rate against sigma scale, temperature T, VLM latency and each perception
-    /// error parameter (table and plot).
-    Sweep(experiment::SweepArgs),
+    /// Every method's success rate against sigma scale, temperature T, VLM latency and each
+    /// perception error parameter (table, sweep.json and one plot per parameter).
+    Sweep(sweep::SweepArgs),
     /// Render one camera frame of a scenario at a time and write PNGs to a directory.
     Render(render::RenderArgs),
     /// Measure render times along a route.
@@ -36,7 +37,7 @@ impl Cli {
         match self.command {
             Command::Experiment(a) => experiment::experiment(a),
             Command::Run(a) => experiment::run(a),
-            Command::Sweep(a) => experiment::sweep(a),
+            Command::Sweep(a) => sweep::run(a),
             Command::Render(a) => render::run(a),
             Command::RenderBench(a) => render_bench::run(a),
             Command::Serve(a) => serve::run(a),

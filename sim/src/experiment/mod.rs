@@ -10,6 +10,8 @@ pub mod plan;
 pub mod runner;
 pub mod success;
 pub mod sweep;
+pub mod sweep_plot;
+pub mod sweep_summary;
 
 pub use method::Method;
 pub use plan::{ExperimentResult, format_table, run_experiment};
