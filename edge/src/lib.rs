@@ -8,3 +8,4 @@ pub mod monotonic;
 pub mod node;
 pub mod perceive;
 pub mod plan;
+pub mod replay;
