@@ -22,7 +22,7 @@ fn record(robot: &str, seq: u64, time: u64) -> LogRecord {
         stamp: seq as f64 * 0.5,
         hazard_reasoning: format!("reasoning {seq}"),
         hazards: vec![Hazard {
-            reach_m: (seq % 2 == 0).then_some(0.9),
+            reach_m: seq.is_multiple_of(2).then_some(0.9),
             ..Hazard::new("closed door", (seq % 3 + 1) as u8, "may open")
         }],
         source: "test".into(),
