@@ -118,17 +118,7 @@ fn malformed_lines_name_file_line_and_text() {
 }
 
 fn python() -> PathBuf {
-    let venv = std::env::var_os("LAC_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.venv"));
-    let python = venv.join("bin/python");
-    assert!(
-        python.exists(),
-        "{} not found: this test needs the project venv with numpy and Pillow; create it with \
-         scripts/setup-python.sh (or set LAC_VENV)",
-        python.display()
-    );
-    python
+    lac_tests::venv_python("numpy and Pillow")
 }
 
 fn write_sequence(dir: &Path) -> Value {

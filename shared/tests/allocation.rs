@@ -2,39 +2,9 @@
 //! the payload declares. A counting global allocator measures the peak during each decode.
 
 use lac_shared::{Annotation, CostMapMsg, KeyframeRequest, Limits, Pose2, RgbdFrame};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-struct Counting;
-
-static CURRENT: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let ptr = unsafe { System.alloc(layout) };
-        if !ptr.is_null() {
-            let now = CURRENT.fetch_add(layout.size(), Ordering::SeqCst) + layout.size();
-            PEAK.fetch_max(now, Ordering::SeqCst);
-        }
-        ptr
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        CURRENT.fetch_sub(layout.size(), Ordering::SeqCst);
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
-
-/// Peak bytes allocated above the starting level while `f` runs.
-fn peak_during(f: impl FnOnce()) -> usize {
-    let start = CURRENT.load(Ordering::SeqCst);
-    PEAK.store(start, Ordering::SeqCst);
-    f();
-    PEAK.load(Ordering::SeqCst) - start
-}
+mod counting_alloc;
+use counting_alloc::peak_during;
 
 fn varint(mut n: u64) -> Vec<u8> {
     let mut out = Vec::new();

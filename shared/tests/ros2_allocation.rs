@@ -1,43 +1,13 @@
 //! Decoding a hostile ROS 2 payload allocates memory bounded by the payload, not by the
 //! lengths it declares: a counting global allocator measures the peak during each decode.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use lac_shared::ros2::msgs::nav_msgs::OccupancyGrid;
 use lac_shared::ros2::msgs::sensor_msgs::{CompressedImage, Image};
 use lac_shared::ros2::msgs::visualization_msgs::MarkerArray;
 use lac_shared::ros2::{decode, encode};
 
-struct Counting;
-
-static CURRENT: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let ptr = unsafe { System.alloc(layout) };
-        if !ptr.is_null() {
-            let now = CURRENT.fetch_add(layout.size(), Ordering::SeqCst) + layout.size();
-            PEAK.fetch_max(now, Ordering::SeqCst);
-        }
-        ptr
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        CURRENT.fetch_sub(layout.size(), Ordering::SeqCst);
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
-
-fn peak_during(f: impl FnOnce()) -> usize {
-    let start = CURRENT.load(Ordering::SeqCst);
-    PEAK.store(start, Ordering::SeqCst);
-    f();
-    PEAK.load(Ordering::SeqCst) - start
-}
+mod counting_alloc;
+use counting_alloc::peak_during;
 
 /// Replaces the `u32` length 4 + `len` bytes before the end with `value`.
 fn with_length(mut bytes: Vec<u8>, tail: usize, value: u32) -> Vec<u8> {

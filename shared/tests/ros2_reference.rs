@@ -26,17 +26,7 @@ use lac_shared::ros2::{RosMessage, decode, encode, type_hash};
 use serde_json::{Value, json};
 
 fn python() -> PathBuf {
-    let venv = std::env::var_os("LAC_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.venv"));
-    let python = venv.join("bin/python");
-    assert!(
-        python.exists(),
-        "{} not found: the ROS 2 reference tests need the project venv with rosbags and \
-         eclipse-zenoh; create it with scripts/setup-python.sh (or set LAC_VENV)",
-        python.display()
-    );
-    python
+    lac_tests::venv_python("rosbags and eclipse-zenoh")
 }
 
 fn reference(request: &Value) -> Value {

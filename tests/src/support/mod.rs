@@ -3,4 +3,5 @@
 pub mod http;
 pub mod ports;
 pub mod process;
+pub mod venv;
 pub mod wait;
