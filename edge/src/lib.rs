@@ -9,3 +9,4 @@ pub mod node;
 pub mod perceive;
 pub mod plan;
 pub mod replay;
+pub mod ros2;
