@@ -522,3 +522,44 @@ fn snapshots_restore_the_same_map_and_reject_corruption() {
         assert!(err.contains("map.snap"), "{err}");
     }
 }
+
+/// Every cell's planning cost with an unknown cost set is the paper's planning cost,
+/// raised to `unknown` where no ray has observed the cell.
+fn assert_unknown_priced(priced: &CostMapEngine, plain: &CostMapEngine, unknown: f32) {
+    assert_eq!(priced.geometry(), plain.geometry());
+    for i in 0..priced.geometry().len() {
+        let base = plain.planning_cost()[i];
+        let want = if plain.obstacle().known(i) { base } else { base.max(unknown) };
+        assert_eq!(priced.planning_cost()[i], want, "cell {i}");
+        assert_eq!(priced.fused()[i], plain.fused()[i], "fused cost is untouched, cell {i}");
+    }
+}
+
+#[test]
+fn unseen_cells_carry_the_unknown_planning_cost_until_a_ray_sees_them() {
+    let wall = Box3 { min: [2.025, -5.0, 0.0], max: [2.5, 5.0, 3.0] };
+    let config = MapConfig { unknown_planning_cost: Some(0.3), ..MapConfig::default() };
+    let mut priced = engine(config);
+    let mut plain = engine(MapConfig::default());
+    assert!(priced.planning_cost().iter().all(|&c| c == 0.3), "nothing is seen yet");
+    for (x, yaw) in [(0.0, 0.0), (0.3, 0.4), (0.6, -0.5)] {
+        let cam = camera([x, 0.0, 0.5], yaw, 0.2);
+        let (depth, _) = render(&cam, &[wall], 10.0);
+        priced.integrate_frame(&frame(&depth, cam), None).unwrap();
+        plain.integrate_frame(&frame(&depth, cam), None).unwrap();
+        assert_unknown_priced(&priced, &plain, 0.3);
+    }
+    // The window moves: cells entering it are unseen again.
+    for e in [&mut priced, &mut plain] {
+        e.shift(7, -5);
+    }
+    assert_unknown_priced(&priced, &plain, 0.3);
+    let g = *priced.geometry();
+    assert_eq!(priced.planning_cost()[g.index(g.width - 1, 0)], 0.3);
+    let restored =
+        CostMapEngine::restore(priced.config().clone(), priced.snapshot(), None).unwrap();
+    assert_unknown_priced(&restored, &plain, 0.3);
+    let bad = MapConfig { unknown_planning_cost: Some(1.0), ..MapConfig::default() };
+    let err = CostMapEngine::new(bad, 0.0, 0.0).err().expect("1.0 is lethal, not a cost");
+    assert!(err.to_string().contains("map.unknown_planning_cost"), "{err}");
+}

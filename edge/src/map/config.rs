@@ -26,6 +26,10 @@ pub struct MapConfig {
     pub experience: ExperienceConfig,
     /// Obstacle inflation of the planning grid.
     pub inflation: InflationConfig,
+    /// Planning cost of cells that no depth ray has observed and no prior map covers.
+    /// `None` (the paper's) plans through them as free; a value in [0, 1) makes the
+    /// planner prefer space it has seen over space it has not.
+    pub unknown_planning_cost: Option<f32>,
 }
 
 impl Default for MapConfig {
@@ -42,6 +46,7 @@ impl Default for MapConfig {
             gaussian: GaussianConfig::default(),
             experience: ExperienceConfig::default(),
             inflation: InflationConfig::default(),
+            unknown_planning_cost: None,
         }
     }
 }
@@ -288,6 +293,11 @@ impl MapConfig {
         }
         if !(self.recenter_distance_m.is_finite() && self.recenter_distance_m >= 0.0) {
             return Err(bad("map.recenter_distance_m", "must be >= 0".into()));
+        }
+        if let Some(c) = self.unknown_planning_cost
+            && !(0.0..1.0).contains(&c)
+        {
+            return Err(bad("map.unknown_planning_cost", format!("must lie in [0, 1), got {c}")));
         }
         let p = &self.projection;
         positive_finite("map.projection.obstacle_max_depth_m", p.obstacle_max_depth_m)?;

@@ -136,6 +136,8 @@ impl CostMapEngine {
         if engine.prior.is_some() {
             engine.sample_prior(geometry.full_rect());
             engine.refresh(CellRect::default(), geometry.full_rect());
+        } else if engine.config.unknown_planning_cost.is_some() {
+            engine.fuse(geometry.full_rect());
         }
         Ok(engine)
     }
@@ -237,7 +239,13 @@ impl CostMapEngine {
             hazard_observations: obs.hazard_hits.len(),
             ..Default::default()
         };
-        let (stats, fused) = self.refresh(hazard_changed, obstacle_changed);
+        let (stats, mut fused) = self.refresh(hazard_changed, obstacle_changed);
+        let newly_observed = self.obstacle.take_newly_observed();
+        if self.config.unknown_planning_cost.is_some() && !newly_observed.is_empty() {
+            // Seen cells lose the unknown planning cost.
+            self.fuse(newly_observed);
+            fused = fused.union(&newly_observed);
+        }
         summary.propagation = stats;
         summary.fused_region = fused;
         Ok(summary)
@@ -376,7 +384,12 @@ impl CostMapEngine {
                     .max(self.experience.value[i])
                     .min(1.0);
                 self.fused[i] = v;
-                let p = v.max(self.inflated[i]).max(self.footprint_hazard[i]);
+                let mut p = v.max(self.inflated[i]).max(self.footprint_hazard[i]);
+                if let Some(unknown) = self.config.unknown_planning_cost
+                    && !self.obstacle.known(i)
+                {
+                    p = p.max(unknown);
+                }
                 if p != self.planning[i] {
                     self.planning[i] = p;
                     if !self.change_pending[i] {

@@ -22,6 +22,8 @@ pub struct ObstacleLayer {
     pub(crate) prior: Vec<u8>,
     stamp: Vec<u32>,
     frame: u32,
+    /// Bounds of the cells observed for the first time since the last `take_newly_observed`.
+    newly_observed: CellRect,
 }
 
 impl ObstacleLayer {
@@ -33,6 +35,7 @@ impl ObstacleLayer {
             prior: dense(cells, PRIOR_UNKNOWN),
             stamp: dense(cells, 0),
             frame: 0,
+            newly_observed: CellRect::default(),
         }
     }
 
@@ -46,6 +49,11 @@ impl ObstacleLayer {
     #[inline]
     pub fn known(&self, i: usize) -> bool {
         self.observed[i] || self.prior[i] != PRIOR_UNKNOWN
+    }
+
+    /// Bounds of the cells first observed since the last call (then forgotten).
+    pub fn take_newly_observed(&mut self) -> CellRect {
+        std::mem::take(&mut self.newly_observed)
     }
 
     pub fn is_occupied(&self, i: usize) -> bool {
@@ -109,7 +117,10 @@ impl ObstacleLayer {
     ) {
         let lo = (self.log_odds[cell] + delta).clamp(config.min_log_odds, config.max_log_odds);
         self.log_odds[cell] = lo;
-        self.observed[cell] = true;
+        if !self.observed[cell] {
+            self.observed[cell] = true;
+            self.newly_observed.include(cell % width, cell / width);
+        }
         let occ = lo > config.occupied_log_odds;
         if occ != self.occupied[cell] {
             self.occupied[cell] = occ;

@@ -4,6 +4,10 @@
 //! hazards that reach (`[map.gaussian] reach = "on"`).
 
 use lac_edge::map::{MapConfig, ReachMode};
+
+/// Planning cost of unseen cells for the reaching methods: each unseen step costs
+/// `1 + 10 x 0.3 = 4` times a free one, so a seen route up to four times longer wins.
+pub const REACH_UNKNOWN_PLANNING_COST: f32 = 0.3;
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
@@ -87,10 +91,13 @@ impl Method {
     }
 
     /// Sets what the method decides in the edge's map configuration: hazard reach on for
-    /// the reaching methods (the rest keep the configuration's own setting).
+    /// the reaching methods, which also plan through unseen space at a cost (a wider
+    /// hazard band must not send the robot around through space it never looked at);
+    /// the rest keep the configuration's own settings.
     pub fn configure_map(self, map: &mut MapConfig) {
         if self.hazards_reach() {
             map.gaussian.reach = ReachMode::On;
+            map.unknown_planning_cost.get_or_insert(REACH_UNKNOWN_PLANNING_COST);
         }
     }
 
@@ -117,12 +124,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_method_parses_by_name_and_only_reaching_ones_turn_reach_on() {
+    fn every_method_parses_by_name_and_only_reaching_ones_turn_reach_and_unknown_cost_on() {
         for m in Method::EXTENDED {
             assert_eq!(Method::parse(&format!(" {} ", m.name())), Ok(m));
             let mut map = MapConfig::default();
             m.configure_map(&mut map);
             assert_eq!(map.gaussian.reach == ReachMode::On, m.hazards_reach(), "{m:?}");
+            let unknown = m.hazards_reach().then_some(REACH_UNKNOWN_PLANNING_COST);
+            assert_eq!(map.unknown_planning_cost, unknown, "{m:?}");
         }
         assert_eq!(&Method::EXTENDED[..4], &Method::ALL[..]);
         let err = Method::parse("lac-reech").unwrap_err();
