@@ -8,5 +8,6 @@ pub mod monotonic;
 pub mod node;
 pub mod perceive;
 pub mod plan;
+pub mod record;
 pub mod replay;
 pub mod ros2;

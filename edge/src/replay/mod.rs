@@ -2,6 +2,7 @@
 //! depth and pose frames in time order, decoded lazily one frame at a time.
 
 pub mod input;
+pub mod lac_mcap;
 pub mod tum;
 
 pub use input::{ReplayInput, ReplaySetup};

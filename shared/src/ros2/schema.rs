@@ -54,3 +54,37 @@ pub fn embedded_schema() -> Result<&'static Schema, NameError> {
         .as_ref()
         .map_err(|e| NameError::Definition(e.clone()))
 }
+
+/// The line rosbag2 and Foxglove put between a type's definition and each dependency's.
+pub const ROS2MSG_SEPARATOR: &str =
+    "================================================================================";
+
+/// The `ros2msg` schema text of `type_name` as rosbag2 writes it into MCAP: the type's
+/// `.msg` followed by every type it depends on (depth first, each once) as
+/// `SEPARATOR\nMSG: pkg/Type\n<definition>`.
+pub fn ros2msg_schema_text(type_name: &str) -> Result<String, NameError> {
+    let schema = embedded_schema()?;
+    let text_of = |name: &str| {
+        super::definitions::definition(name).ok_or_else(|| NameError::UnknownType(name.to_owned()))
+    };
+    let mut out = text_of(type_name)?.trim_end().to_owned();
+    out.push('\n');
+    let mut seen = vec![type_name.to_owned()];
+    let mut stack: Vec<String> = schema.get(type_name)?.nested_types().map(str::to_owned).collect();
+    stack.reverse();
+    while let Some(name) = stack.pop() {
+        if seen.contains(&name) {
+            continue;
+        }
+        out.push_str(ROS2MSG_SEPARATOR);
+        out.push_str("\nMSG: ");
+        out.push_str(&name.replacen("/msg/", "/", 1));
+        out.push('\n');
+        out.push_str(text_of(&name)?.trim_end());
+        out.push('\n');
+        let nested: Vec<String> = schema.get(&name)?.nested_types().map(str::to_owned).collect();
+        stack.extend(nested.into_iter().rev());
+        seen.push(name);
+    }
+    Ok(out)
+}
