@@ -63,6 +63,9 @@ pub struct RunArgs {
     /// Perception errors: `perfect`, `realistic` or a profile file (TOML).
     #[arg(long)]
     pub perception: Option<String>,
+    /// Record each run to an MCAP file (run k > 0 to `<stem>_run<k>.mcap`).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
 }
 
 /// The run configuration with the perception profile named on the command line.
@@ -128,7 +131,8 @@ pub fn experiment(a: ExperimentArgs) -> anyhow::Result<()> {
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
     let scenario = Scenario::load_or_builtin(&a.scenario)?;
     let method = Method::parse(&a.method).map_err(anyhow::Error::msg)?;
-    let config = with_perception(load_config(a.config.as_ref())?, a.perception.as_deref())?;
+    let mut config = with_perception(load_config(a.config.as_ref())?, a.perception.as_deref())?;
+    config.record = a.record.clone();
     let oracle = SceneOracle::from_settings(OracleSettings::default(), std::path::Path::new("."))?;
     let scenarios = [scenario];
     let result = run_experiment(&scenarios, &[method], a.runs, a.seed, &config, &oracle)?;

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use lac_edge::core::{EdgeConfig, EdgeCore, PlanState};
 use lac_edge::map::{CostMapEngine, EventGaussian, GridGeometry};
 use lac_edge::perceive::LabelImageSegmenter;
+use lac_edge::record::{Backpressure, RecordHook, RecorderConfig, numbered_path};
 use lac_reason::oracle::{ModelledLatency, SceneOracle};
 use lac_shared::{Goal, HazardReport};
 use rand::{SeedableRng, rngs::SmallRng};
@@ -44,6 +45,9 @@ pub struct RunConfig {
     pub encounter_clearance_m: f64,
     /// Errors of the simulated VLM, segmenter, depth camera and odometry.
     pub perception: PerceptionProfile,
+    /// Record each run to this MCAP file (`--record`; run k > 0 to `<stem>_run<k>.mcap`).
+    #[serde(skip)]
+    pub record: Option<std::path::PathBuf>,
 }
 
 impl Default for RunConfig {
@@ -68,6 +72,7 @@ impl Default for RunConfig {
             strip_frames: 4,
             encounter_clearance_m: 0.15,
             perception: PerceptionProfile::perfect(),
+            record: None,
         }
     }
 }
@@ -230,7 +235,13 @@ pub fn run_once(
         }
     }
     core.install_map(map);
-    core.set_goal(Goal { x: route.goal.x, y: route.goal.y, yaw: None });
+    // Virtual time: the loop waits for the recorder rather than drop core inputs.
+    let record_to = config.record.as_ref().map(|p| numbered_path(p, spec.run));
+    let recorder = RecorderConfig { backpressure: Backpressure::Block, ..Default::default() };
+    let mut rec = RecordHook::start(record_to.as_deref(), &core, recorder)?;
+    let goal_input = Goal { x: route.goal.x, y: route.goal.y, yaw: None };
+    rec.goal(goal_input, stepper.time());
+    core.set_goal(goal_input);
 
     let hazards = hazard_objects(scenario);
     let mut min_clearance: BTreeMap<String, f64> = BTreeMap::new();
@@ -258,6 +269,7 @@ pub fn run_once(
             pending.sort_by(|a, b| a.0.total_cmp(&b.0));
             while pending.first().is_some_and(|p| p.0 <= t) {
                 let (_, report) = pending.remove(0);
+                rec.report(&report, t);
                 if core.on_report(report, t).is_ok() {
                     reports += 1;
                 }
@@ -271,7 +283,9 @@ pub fn run_once(
             believed = crate::geom::Vec2::new(bx, by);
             frame.header.stamp = t;
             seq += 1;
+            rec.frame(&frame, t);
             let out = core.on_frame(&frame, t)?;
+            rec.after_frame(&core, t, &out);
             stepper.apply_command(out.cmd, t);
             if let Some(keyframe) = out.keyframe {
                 let latency =
@@ -280,7 +294,10 @@ pub fn run_once(
                     ModelledLatency { reasoner_ms: latency * 775.0, evaluator_ms: latency * 225.0 };
                 match perception.reason(oracle, &keyframe, split) {
                     Ok(report) => pending.push((t + latency, report)),
-                    Err(e) => core.on_keyframe_failed(keyframe.seq, t, &e.to_string()),
+                    Err(e) => {
+                        rec.keyframe_failed(keyframe.seq, t, &e.to_string());
+                        core.on_keyframe_failed(keyframe.seq, t, &e.to_string());
+                    }
                 }
             }
             if spec.method.uses_reasoner() && !out.masks.is_empty() && config.strip_frames > 0 {
@@ -364,6 +381,9 @@ pub fn run_once(
             true_arrival = true;
             break;
         }
+    }
+    if let Some(summary) = rec.finish(&core, stepper.time())? {
+        tracing::info!(path = %summary.path.display(), messages = ?summary.messages, "recorded");
     }
     // Keep evenly spaced strip frames.
     if !candidates.is_empty() {
