@@ -257,6 +257,7 @@ fn scenario_strategy() -> impl Strategy<Value = Scenario> {
             unknown_cost: unknown,
             corner_rule: if strict { CornerRule::NoCornerCut } else { CornerRule::NoSqueeze },
             max_expansions: budget,
+            ..PlannerConfig::default()
         });
     (1usize..=60, 1usize..=60, 0.0f32..0.3)
         .prop_flat_map(move |(w, h, density)| {

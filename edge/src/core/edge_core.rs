@@ -24,6 +24,7 @@ use super::rates::RateMeter;
 use crate::control::{ControlError, CostGridRef, Mppi, RobotState};
 use crate::map::{Anxiety, CostMapEngine, HazardMasks, MapError, MapSnapshot, MaskedHazard};
 use crate::perceive::{HazardQuery, PerceiveError, Segmenter};
+use crate::plan::global::GlobalRoute;
 use crate::plan::{DStarLite, PlanOutcome, nearest_cell_below};
 
 /// How far (cells) a start or goal in an impassable cell is moved to a passable one.
@@ -87,6 +88,8 @@ pub struct EdgeCore {
     segmenter: Box<dyn Segmenter>,
     map: Option<CostMapEngine>,
     planner: Option<DStarLite>,
+    /// The coarse layer that routes to goals outside the window (`[planner.global]`).
+    global: Option<GlobalRoute>,
     mppi: Mppi,
     goal: Option<Goal>,
     report: Option<ActiveReport>,
@@ -126,10 +129,19 @@ impl EdgeCore {
     ) -> Result<Self, CoreError> {
         config.validate()?;
         let mppi = Mppi::new(config.controller.clone(), config.seed)?;
+        let global = if config.planner.global.enabled {
+            Some(GlobalRoute::new(config.planner).map_err(|e| EdgeConfigError {
+                field: "planner.global".into(),
+                reason: e.to_string(),
+            })?)
+        } else {
+            None
+        };
         Ok(Self {
             segmenter,
             map: None,
             planner: None,
+            global,
             mppi,
             goal: None,
             report: None,
@@ -223,9 +235,17 @@ impl EdgeCore {
         &self.clock
     }
 
+    /// The coarse global layer, when `[planner.global]` is on.
+    pub fn global_route(&self) -> Option<&GlobalRoute> {
+        self.global.as_ref()
+    }
+
     pub fn set_goal(&mut self, goal: Goal) {
         self.goal = Some(goal);
         self.planner = None;
+        if let Some(global) = self.global.as_mut() {
+            global.reset_route();
+        }
         self.last_plan = None;
         self.mppi.reset();
     }
@@ -233,6 +253,9 @@ impl EdgeCore {
     pub fn clear_goal(&mut self) {
         self.goal = None;
         self.planner = None;
+        if let Some(global) = self.global.as_mut() {
+            global.reset_route();
+        }
         self.last_plan = None;
     }
 
@@ -383,6 +406,9 @@ impl EdgeCore {
         let t_follow = since(t_follow);
         let t1 = clock.now();
         map.integrate_frame(&depth_frame(frame), masks.as_ref())?;
+        if let Some(global) = self.global.as_mut() {
+            global.absorb(map.geometry(), map.planning_cost(), |i| map.known(i));
+        }
         let t_map = since(t1);
 
         let t2 = clock.now();
@@ -436,9 +462,20 @@ impl EdgeCore {
         let snap = |cell: (usize, usize)| {
             nearest_cell_below(&geometry, costs, cell, lethal, SNAP_RADIUS_CELLS)
         };
-        let (Some(start), Some(goal_cell)) =
-            (snap(clamp_cell(pose.x, pose.y)), snap(clamp_cell(goal.x, goal.y)))
-        else {
+        // A goal beyond the window is planned to a subgoal on the coarse route, when the
+        // global layer has one; otherwise it is clamped to the window's edge.
+        let subgoal = match self.global.as_mut() {
+            Some(global) if global.engages(&geometry, (goal.x, goal.y)) => {
+                global.plan_subgoal(&geometry, costs, (pose.x, pose.y), (goal.x, goal.y), now)
+            }
+            _ => None,
+        };
+        let target = match subgoal {
+            Some(s) => Some(s.cell),
+            None => snap(clamp_cell(goal.x, goal.y)),
+        };
+        let path_end = subgoal.map_or((goal.x, goal.y), |s| s.world);
+        let (Some(start), Some(goal_cell)) = (snap(clamp_cell(pose.x, pose.y)), target) else {
             self.count(Counter::PlanNoFreeCell);
             return PlanState::NoPath;
         };
@@ -485,7 +522,7 @@ impl EdgeCore {
         match (planner.outcome(), planner.path_world()) {
             (Some(PlanOutcome::Found { cost, .. }), Some(mut path)) => {
                 if let Some(last) = path.last_mut() {
-                    *last = (goal.x, goal.y);
+                    *last = path_end;
                 }
                 self.last_plan = Some((cost, path.clone()));
                 PlanState::Following { cost, path }

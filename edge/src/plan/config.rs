@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::PlanError;
+use super::global::GlobalRouteConfig;
 
 /// When a diagonal step between two passable cells is refused because of the two cells
 /// beside it (the orthogonal neighbours it passes between).
@@ -35,6 +36,8 @@ pub struct PlannerConfig {
     /// `PlanOutcome::Incomplete`; the next call resumes. `None`: no budget (a call always
     /// finishes, bounded by twice the number of cells).
     pub max_expansions: Option<usize>,
+    /// The coarse global layer for goals outside the rolling window (`[planner.global]`).
+    pub global: GlobalRouteConfig,
 }
 
 impl Default for PlannerConfig {
@@ -45,6 +48,7 @@ impl Default for PlannerConfig {
             unknown_cost: None,
             corner_rule: CornerRule::default(),
             max_expansions: None,
+            global: GlobalRouteConfig::default(),
         }
     }
 }
@@ -71,6 +75,6 @@ impl PlannerConfig {
         if self.max_expansions == Some(0) {
             return bad("max_expansions", "must be at least 1 when set".to_string());
         }
-        Ok(())
+        self.global.validate()
     }
 }

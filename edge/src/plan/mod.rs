@@ -6,6 +6,7 @@ mod config;
 mod dstar_lite;
 mod error;
 mod forward;
+pub mod global;
 mod goal_bounds;
 mod graph;
 mod grid_file;

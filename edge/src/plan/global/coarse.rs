@@ -1,0 +1,133 @@
+//! The coarse grid of the global layer: world-fixed cells, each holding the max of the
+//! rolling window's planning cost over the window cells whose centres fall in it, NaN for
+//! a cell the window never covered with a known cell.
+
+use crate::map::GridGeometry;
+
+/// A world-fixed coarse cost grid fed by the rolling window (max-pooling).
+#[derive(Debug, Clone)]
+pub struct CoarseGrid {
+    geometry: GridGeometry,
+    /// Pooled cost per coarse cell; NaN = never seen.
+    costs: Vec<f32>,
+    /// Scratch of one [`absorb`](Self::absorb): pooled max and "any known cell" per
+    /// touched coarse cell.
+    pooled: Vec<f32>,
+    seen: Vec<bool>,
+    columns: Vec<Option<usize>>,
+}
+
+impl CoarseGrid {
+    /// A `side x side` grid of `resolution` m cells centred on world `(cx, cy)`, every cell
+    /// unknown.
+    pub fn new(side: usize, resolution: f64, cx: f64, cy: f64) -> Self {
+        let geometry = GridGeometry::centered(side, side, resolution, cx, cy);
+        Self {
+            geometry,
+            costs: vec![f32::NAN; geometry.len()],
+            pooled: Vec::new(),
+            seen: Vec::new(),
+            columns: Vec::new(),
+        }
+    }
+
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    /// Pooled cost per cell (row-major), NaN where never seen.
+    pub fn costs(&self) -> &[f32] {
+        &self.costs
+    }
+
+    /// The pooled cost of coarse cell `(x, y)`; `None` outside the grid.
+    pub fn cost(&self, x: usize, y: usize) -> Option<f32> {
+        (x < self.geometry.width && y < self.geometry.height)
+            .then(|| self.costs[self.geometry.index(x, y)])
+    }
+
+    /// Takes in the window's planning costs. A coarse cell gets the max of the planning cost
+    /// over the window cells whose centres it holds, when at least one of them is known
+    /// (`known(index)`). A cell the window covers whole takes that max; one it covers in
+    /// part keeps the larger of its old value and the max (it may hold cost the window no
+    /// longer shows); a cell with no known window cell keeps its value. `planning` must
+    /// have the window's length; a mismatch leaves the grid unchanged.
+    pub fn absorb(
+        &mut self,
+        window: &GridGeometry,
+        planning: &[f32],
+        known: impl Fn(usize) -> bool,
+    ) {
+        if planning.len() != window.len() || window.is_empty() {
+            return;
+        }
+        let g = self.geometry;
+        let coarse_of = |centre: f64, origin: f64, cells: usize| {
+            let f = ((centre - origin) / g.resolution).floor();
+            (f >= 0.0 && f < cells as f64).then_some(f as usize)
+        };
+        self.columns.clear();
+        self.columns.extend(
+            (0..window.width).map(|x| coarse_of(window.cell_center(x, 0).0, g.origin_x, g.width)),
+        );
+        let rows: Vec<Option<usize>> = (0..window.height)
+            .map(|y| coarse_of(window.cell_center(0, y).1, g.origin_y, g.height))
+            .collect();
+        let span = |v: &[Option<usize>]| {
+            let mut it = v.iter().flatten();
+            let first = it.next().copied()?;
+            Some(it.fold((first, first), |(lo, hi), &c| (lo.min(c), hi.max(c))))
+        };
+        let (Some((cx0, cx1)), Some((cy0, cy1))) = (span(&self.columns), span(&rows)) else {
+            return;
+        };
+        let tw = cx1 - cx0 + 1;
+        let touched = tw * (cy1 - cy0 + 1);
+        self.pooled.clear();
+        self.pooled.resize(touched, 0.0);
+        self.seen.clear();
+        self.seen.resize(touched, false);
+        for (y, row) in rows.iter().enumerate() {
+            let Some(cy) = row else { continue };
+            let base = (cy - cy0) * tw;
+            let fine_row = y * window.width;
+            for (x, column) in self.columns.iter().enumerate() {
+                let Some(cx) = column else { continue };
+                let t = base + (cx - cx0);
+                let i = fine_row + x;
+                let c = planning[i];
+                if c > self.pooled[t] {
+                    self.pooled[t] = c;
+                }
+                if !self.seen[t] && known(i) {
+                    self.seen[t] = true;
+                }
+            }
+        }
+        // A coarse cell is covered whole when its square lies inside the window's.
+        let eps = 1e-9 * g.resolution.max(window.resolution);
+        let wx1 = window.origin_x + window.width as f64 * window.resolution;
+        let wy1 = window.origin_y + window.height as f64 * window.resolution;
+        let whole = |c: usize, origin: f64, w0: f64, w1: f64| {
+            let lo = origin + c as f64 * g.resolution;
+            lo >= w0 - eps && lo + g.resolution <= w1 + eps
+        };
+        for cy in cy0..=cy1 {
+            let whole_y = whole(cy, g.origin_y, window.origin_y, wy1);
+            for cx in cx0..=cx1 {
+                let t = (cy - cy0) * tw + (cx - cx0);
+                if !self.seen[t] {
+                    continue;
+                }
+                let pooled = self.pooled[t];
+                let cell = &mut self.costs[cy * g.width + cx];
+                *cell = if (whole_y && whole(cx, g.origin_x, window.origin_x, wx1)) || cell.is_nan()
+                {
+                    pooled
+                } else {
+                    cell.max(pooled)
+                };
+            }
+        }
+    }
+}
