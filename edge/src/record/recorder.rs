@@ -54,7 +54,7 @@ impl Default for RecorderConfig {
             backpressure: Backpressure::Drop,
             map_period_s: 1.0,
             jpeg_quality: 85,
-            zstd_level: 3,
+            zstd_level: 1,
             chunk_size: 4 << 20,
         }
     }

@@ -64,8 +64,11 @@ impl RecordWriter {
         setup: &RecordSetup,
         config: &RecorderConfig,
     ) -> Result<Self, RecordError> {
-        let file = File::create(path)
-            .map_err(|source| RecordError::Create { path: path.to_path_buf(), source })?;
+        let create = |source| RecordError::Create { path: path.to_path_buf(), source };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(create)?;
+        }
+        let file = File::create(path).map_err(create)?;
         let mcap_err = |source| RecordError::Mcap { path: path.to_path_buf(), source };
         let mut mcap = WriteOptions::new()
             .profile("ros2")

@@ -2,14 +2,17 @@
 //! map update, plan step, control step) on an 800x800 map while the robot walks towards
 //! three hazards; prints median and p99 milliseconds of the whole call and p50, p90, p99
 //! and max of each stage the core records (`segment`, `map`, `recentre`, `plan`,
-//! `control`, `total`).
+//! `control`, `total`). With `--record FILE` it runs the same frames twice at 10 Hz,
+//! without and with an MCAP recording, and prints both (see `frame_record`).
 
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
 use lac_edge::core::{EdgeConfig, EdgeCore};
 use lac_edge::monotonic::MonotonicClock;
 use lac_edge::perceive::LabelImageSegmenter;
+use lac_edge::record::{RecordHook, RecorderConfig};
 use lac_shared::{
     CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Goal, Hazard, HazardReport,
     InstanceLabel, LabelImage, Pose3, RgbdFrame,
@@ -25,8 +28,26 @@ fn pose3(iso: &Isometry3<f64>) -> Pose3 {
     Pose3 { translation: [t.x, t.y, t.z], rotation: [q.w, q.i, q.j, q.k] }
 }
 
-pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
-    anyhow::ensure!(frames > 0, "--frames must be at least 1");
+/// What one timed pass measured.
+pub struct Pass {
+    /// Milliseconds of each timed frame (with the recorder's hand-off when recording).
+    pub times: Vec<f64>,
+    pub stages: std::collections::BTreeMap<String, Vec<f64>>,
+    pub spikes: usize,
+    pub hazard_cells: usize,
+    pub record: Option<lac_edge::record::RecordSummary>,
+    /// Milliseconds of each timed frame spent handing data to the recorder.
+    pub handoff: Vec<f64>,
+}
+
+/// Runs `frames` timed frames after a warm-up, one every `1 / pace_hz` seconds when
+/// paced, recording to `record` when given (the recorder's hand-off is inside the timed
+/// call; encoding and writing happen on its thread).
+pub fn timed_pass(
+    frames: usize,
+    pace_hz: Option<f64>,
+    record: Option<&Path>,
+) -> anyhow::Result<Pass> {
     let (w, h) = (640u32, 480u32);
     let k = (525.0, 525.0, 319.5, 239.5);
     let mut config = EdgeConfig::default();
@@ -47,14 +68,22 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         },
         0.0,
     )?;
+    let recorder = RecorderConfig { map_period_s: 1.0, ..RecorderConfig::default() };
+    let mut rec = RecordHook::start(record, &core, recorder)?;
     let camera = camera_pose(0.2, 0.0, 0.45, 0.0, 0.25);
     let names = ["low box", "mid box", "tall box"];
     let mut times = Vec::with_capacity(frames);
+    let mut handoff = Vec::with_capacity(frames);
     let mut recenters_or_spikes = 0usize;
     let mut stages: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
     // The first frames place the map and make the initial D* Lite plan: warm-up, not timed.
     let warmup = 5;
+    let started = Instant::now();
     for f in 0..frames + warmup {
+        if let Some(hz) = pace_hz {
+            let due = started + std::time::Duration::from_secs_f64(f as f64 / hz);
+            std::thread::sleep(due.saturating_duration_since(Instant::now()));
+        }
         let (x, y, yaw) = (-0.5 + 0.03 * f as f64, 0.01 * f as f64, 0.1 * (f as f64 * 0.3).sin());
         let base = Isometry3::from_parts(
             Translation3::new(x, y, 0.0),
@@ -92,12 +121,18 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
             annotations: vec![],
         };
         let t = Instant::now();
+        rec.frame(&frame, 0.1 * f as f64);
+        let handed = t.elapsed();
         let out = core.on_frame(&frame, 0.1 * f as f64)?;
+        let after = Instant::now();
+        rec.after_frame(&core, 0.1 * f as f64, &out);
+        let handoff_ms = (handed + after.elapsed()).as_secs_f64() * 1e3;
         let ms = t.elapsed().as_secs_f64() * 1e3;
         if f < warmup {
             continue;
         }
         times.push(ms);
+        handoff.push(handoff_ms);
         if ms > 33.0 {
             recenters_or_spikes += 1;
             tracing::debug!(frame = f, ms, stages = ?core.status(0.1 * f as f64).stage_ms, "slow frame");
@@ -110,6 +145,22 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
             stages.entry(stage).or_default().push(ms);
         }
     }
+    let record = rec.finish(&core, 0.1 * (frames + warmup) as f64)?;
+    Ok(Pass {
+        times,
+        stages,
+        spikes: recenters_or_spikes,
+        hazard_cells: core.map().map(|m| m.hazard().count()).unwrap_or(0),
+        record,
+        handoff,
+    })
+}
+
+pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
+    anyhow::ensure!(frames > 0, "--frames must be at least 1");
+    let (w, h) = (640u32, 480u32);
+    let Pass { mut times, mut stages, spikes: recenters_or_spikes, hazard_cells, .. } =
+        timed_pass(frames, None, None)?;
     let median = percentile(&mut times, 50);
     let p99 = percentile(&mut times, 99);
     // In the order a frame goes through them; stages the core may add later come last.
@@ -134,7 +185,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         "stage_median_ms": stage_medians,
         "stage_ms": stage_percentiles,
         "frames_over_33ms": recenters_or_spikes,
-        "hazard_cells": core.map().map(|m| m.hazard().count()).unwrap_or(0),
+        "hazard_cells": hazard_cells,
     });
     if json_out {
         println!("{row}");
@@ -153,7 +204,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
 }
 
 /// The `p`-th percentile (nearest rank, `v[len * p / 100]`) of a non-empty series.
-fn percentile(v: &mut [f64], p: usize) -> f64 {
+pub fn percentile(v: &mut [f64], p: usize) -> f64 {
     v.sort_by(f64::total_cmp);
     v[(v.len() * p / 100).min(v.len() - 1)]
 }

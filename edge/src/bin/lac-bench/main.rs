@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 
 mod frame;
+mod frame_record;
 mod map;
 mod mppi;
 mod perceive;
@@ -25,6 +26,13 @@ enum Bench {
         json: bool,
         #[arg(long, default_value_t = 100)]
         frames: usize,
+        /// Also record to this MCAP file: the same frames run paced at `--rate-hz`
+        /// without and with the recorder, and both are printed.
+        #[arg(long)]
+        record: Option<std::path::PathBuf>,
+        /// Camera rate the recording comparison paces frames at.
+        #[arg(long, default_value_t = 10.0)]
+        rate_hz: f64,
     },
     /// Map engine against the reference algorithm (grid cases and a 640x480 frame case).
     Map {
@@ -60,7 +68,10 @@ enum Bench {
 fn main() -> anyhow::Result<()> {
     lac_shared::process::init_logging("info,zenoh=warn");
     match Cli::parse().command {
-        Bench::Frame { json, frames } => frame::run(json, frames),
+        Bench::Frame { json, frames, record: None, .. } => frame::run(json, frames),
+        Bench::Frame { json, frames, record: Some(path), rate_hz } => {
+            frame_record::run(json, frames, &path, rate_hz)
+        }
         Bench::Map { json, quick, case } => map::run(json, quick, case.as_deref()),
         Bench::Mppi { json } => mppi::run(json),
         Bench::Plan { json } => plan::run(json),
