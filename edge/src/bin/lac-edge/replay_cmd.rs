@@ -79,13 +79,13 @@ pub struct ReplayArgs {
     #[arg(long)]
     pub camera_frame: Option<String>,
     /// rosbag2, odometry: the camera optical frame on the base, `x,y,z,qw,qx,qy,qz`.
-    #[arg(long, value_delimiter = ',', num_args = 7, allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub camera_to_base: Option<Vec<f64>>,
     /// rosbag2: colour and depth pair within this many seconds.
     #[arg(long, default_value_t = 0.02)]
     pub pair_tolerance: f64,
     /// TUM: pinhole intrinsics `fx,fy,cx,cy` (default the TUM ROS defaults 525,525,319.5,239.5).
-    #[arg(long, value_delimiter = ',', num_args = 4)]
+    #[arg(long, value_delimiter = ',')]
     pub intrinsics: Option<Vec<f64>>,
 }
 
@@ -97,8 +97,8 @@ fn assembler_config(args: &ReplayArgs, robot_id: &str) -> anyhow::Result<Assembl
             camera_frame: args.camera_frame.clone(),
         },
         "odom" | "odometry" => {
-            let Some(v) = &args.camera_to_base else {
-                bail!("--pose-source odom needs --camera-to-base x,y,z,qw,qx,qy,qz");
+            let Some(v) = args.camera_to_base.as_deref().filter(|v| v.len() == 7) else {
+                bail!("--pose-source odom needs --camera-to-base x,y,z,qw,qx,qy,qz (7 numbers)");
             };
             PoseSource::Odometry {
                 camera_to_base: lac_shared::Pose3 {
@@ -162,8 +162,9 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     let robot_id = config.robot_id.clone();
     let (stats, error, reader) = match kind {
         InputKind::Tum => {
-            let k = match &args.intrinsics {
-                Some(v) => [v[0], v[1], v[2], v[3]],
+            let k = match args.intrinsics.as_deref() {
+                Some([fx, fy, cx, cy]) => [*fx, *fy, *cx, *cy],
+                Some(other) => bail!("--intrinsics: {} numbers, expected fx,fy,cx,cy", other.len()),
                 None => TUM_DEFAULT_INTRINSICS,
             };
             let sequence = inputs::open_tum(&args.input)?;
