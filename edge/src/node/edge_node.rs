@@ -15,7 +15,7 @@ use super::config::NodeConfig;
 use super::input::{Input, SnapshotWrite};
 use super::robot_clock::RobotClock;
 use super::timers::Timers;
-use crate::core::{Counter, EdgeCore, SharedClock};
+use crate::core::{Counter, EdgeCore, PlanState, SharedClock};
 
 /// Clock readings of the frame whose outputs the shell is sending.
 #[derive(Debug, Clone, Copy)]
@@ -50,6 +50,10 @@ pub struct EdgeNode {
     pub(super) warn_limit: WarnThrottle,
     pub(super) sending: Option<FrameTiming>,
     pub(super) stopping: bool,
+    /// The planner state after the last processed frame.
+    pub(super) last_plan: PlanState,
+    /// Counters the shell keeps (e.g. its ROS 2 front end), merged into the status.
+    shell_counters: BTreeMap<String, u64>,
 }
 
 impl EdgeNode {
@@ -67,6 +71,8 @@ impl EdgeNode {
             window: Window::default(),
             sending: None,
             stopping: false,
+            last_plan: PlanState::default(),
+            shell_counters: BTreeMap::new(),
             clock,
             config,
             core,
@@ -96,11 +102,24 @@ impl EdgeNode {
         self.core.counter(counter)
     }
 
-    /// The status now: the core's, with the timings measured around it.
+    /// The status now: the core's, with the timings measured around it and the shell's
+    /// counters.
     pub fn status(&self) -> EdgeStatus {
         let mut status = self.core.status(self.now());
         status.stage_ms.extend(self.io_ms.iter().map(|(k, v)| (k.clone(), *v)));
+        status.counters.extend(self.shell_counters.iter().map(|(k, v)| (k.clone(), *v)));
         status
+    }
+
+    /// Replaces the shell's counters shown in the status (names must not clash with the
+    /// core's).
+    pub fn set_shell_counters(&mut self, counters: BTreeMap<String, u64>) {
+        self.shell_counters = counters;
+    }
+
+    /// The planner state after the last processed frame (the path being followed).
+    pub fn last_plan(&self) -> &PlanState {
+        &self.last_plan
     }
 
     /// Applies one input; the actions to carry out, in order.
@@ -110,6 +129,11 @@ impl EdgeNode {
             Input::Frame { payload, arrived_at, dropped_before } => {
                 self.core.count_n(Counter::FramesDropped, dropped_before);
                 self.on_frame(payload, arrived_at, &mut actions);
+            }
+            Input::DecodedFrame { frame, arrived_at, dropped_before } => {
+                self.core.count_n(Counter::FramesDropped, dropped_before);
+                let started = self.clock.now();
+                self.on_decoded_frame(frame, 0, arrived_at, started, &mut actions);
             }
             Input::PayloadOversized { bytes } => self.on_oversized(bytes),
             Input::QueryEnded { seq, outcome, round_trip } => {

@@ -48,21 +48,34 @@ impl EdgeNode {
                 return self.reject_frame(Counter::FramesRejected, &e.to_string(), payload.len());
             }
         };
+        self.on_decoded_frame(&frame, payload.len(), arrived, started, actions);
+    }
+
+    /// A decoded frame (`payload_len` bytes on the wire, 0 when it came decoded): robot
+    /// id and stamp checks, then the core's step.
+    pub(super) fn on_decoded_frame(
+        &mut self,
+        frame: &RgbdFrame,
+        payload_len: usize,
+        arrived: Duration,
+        started: Duration,
+        actions: &mut Vec<Action>,
+    ) {
         let robot_id = &self.core.config().robot_id;
         if frame.header.robot_id != *robot_id {
             let reason =
                 format!("frame of robot `{}` on the key of `{robot_id}`", frame.header.robot_id);
-            return self.reject_frame(Counter::FramesRejected, &reason, payload.len());
+            return self.reject_frame(Counter::FramesRejected, &reason, payload_len);
         }
         let stamp = frame.header.stamp;
         if let Some(last) = self.robot_clock.last_stamp().filter(|&last| stamp <= last) {
             let reason = format!("stamp {stamp} is not after the last frame's {last}");
-            return self.reject_frame(Counter::FramesOutOfOrder, &reason, payload.len());
+            return self.reject_frame(Counter::FramesOutOfOrder, &reason, payload_len);
         }
         let decoded = self.clock.now();
         self.robot_clock.anchor(stamp, arrived);
         // The core runs on robot time: `now` is the frame's own stamp.
-        let Ok(output) = self.core.on_frame(&frame, stamp) else {
+        let Ok(output) = self.core.on_frame(frame, stamp) else {
             // The core counted and logged it.
             return;
         };
@@ -70,6 +83,7 @@ impl EdgeNode {
         self.io_ms.insert("queue".into(), ms(started.saturating_sub(arrived)));
         self.io_ms.insert("decode".into(), ms(decoded.saturating_sub(started)));
         self.frame_actions(&output, stamp, actions);
+        self.last_plan = output.plan;
         self.sending = Some(FrameTiming { arrived, processed });
     }
 

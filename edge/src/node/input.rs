@@ -4,6 +4,8 @@
 
 use std::time::Duration;
 
+use lac_shared::RgbdFrame;
+
 use super::action::Topic;
 
 /// How a keyframe query ended, as the transport saw it.
@@ -32,6 +34,9 @@ pub enum Input<'a> {
     /// An rgbd payload that arrived at `arrived_at`; `dropped_before` newer-frame
     /// replacements happened since the last one taken.
     Frame { payload: &'a [u8], arrived_at: Duration, dropped_before: u64 },
+    /// A frame another front end already decoded (the ROS 2 inbound assembler); it takes
+    /// the same checks and path as a decoded payload.
+    DecodedFrame { frame: &'a RgbdFrame, arrived_at: Duration, dropped_before: u64 },
     /// An rgbd payload of `bytes` bytes was turned away by the [`super::PayloadGate`].
     PayloadOversized { bytes: usize },
     /// The query for keyframe `seq` ended, `round_trip` after it was sent.

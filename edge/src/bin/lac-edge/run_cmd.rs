@@ -8,6 +8,7 @@ use anyhow::Context;
 use clap::Args;
 
 use crate::run::config::{Overrides, RunConfig};
+use crate::run::ros2::config::Ros2Overrides;
 use crate::run::shell;
 
 #[derive(Debug, Clone, Args)]
@@ -32,6 +33,20 @@ pub struct RunArgs {
     /// this address, e.g. `127.0.0.1:9090`, or `off` (replaces the `[http]` table).
     #[arg(long, env = "LAC_EDGE_HTTP", value_name = "LISTEN")]
     pub http: Option<String>,
+    /// Speak ROS 2 over zenoh: `rmw_zenoh` or `bridge` (zenoh-bridge-ros2dds) turns
+    /// `[ros2]` on in that convention, `off` turns it off.
+    #[arg(long, value_name = "CONVENTION")]
+    pub ros2: Option<String>,
+    /// ROS domain id (replaces `ros2.domain_id`).
+    #[arg(long)]
+    pub ros2_domain_id: Option<u32>,
+    /// ROS namespace (replaces `ros2.namespace`).
+    #[arg(long)]
+    pub ros2_namespace: Option<String>,
+    /// Only publish the cost map and markers: LaC's planner and controller off (Nav2
+    /// drives); sets `ros2.costmap_only`.
+    #[arg(long)]
+    pub costmap_only: bool,
     /// Check the configuration, print it with every default filled in, and exit.
     #[arg(long)]
     pub check: bool,
@@ -45,6 +60,12 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         listen: args.listen,
         snapshot: args.snapshot,
         http: args.http,
+        ros2: Ros2Overrides {
+            convention: args.ros2,
+            domain_id: args.ros2_domain_id,
+            namespace: args.ros2_namespace,
+            costmap_only: args.costmap_only,
+        },
     })?;
     config.validate().with_context(|| format!("config {}", args.config.display()))?;
     if args.check {

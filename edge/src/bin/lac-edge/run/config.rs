@@ -12,6 +12,7 @@ use lac_shared::{Goal, KeySpace, Limits, Renamed, RobotId, ZenohSettings};
 use serde::{Deserialize, Serialize};
 
 pub use super::config_sections::{GoalConfig, HttpConfig, PublishConfig, SnapshotConfig};
+use super::ros2::Ros2Config;
 use super::segmenter::{KNOWN_SEGMENTERS, is_known};
 
 /// Largest configuration file read.
@@ -46,6 +47,8 @@ pub struct RunConfig {
     pub snapshot: SnapshotConfig,
     pub publish: PublishConfig,
     pub http: HttpConfig,
+    /// ROS 2 over zenoh (`[ros2]`, off by default).
+    pub ros2: Ros2Config,
 }
 
 impl Default for RunConfig {
@@ -64,6 +67,7 @@ impl Default for RunConfig {
             snapshot: SnapshotConfig::default(),
             publish: PublishConfig::default(),
             http: HttpConfig::default(),
+            ros2: Ros2Config::default(),
         }
     }
 }
@@ -77,6 +81,8 @@ pub struct Overrides {
     pub snapshot: Option<PathBuf>,
     /// `--http LISTEN` / `LAC_EDGE_HTTP`: `off`, or the address to serve HTTP on.
     pub http: Option<String>,
+    /// `--ros2 off|rmw_zenoh|bridge`, `--ros2-domain-id`, `--ros2-namespace`, `--costmap-only`.
+    pub ros2: super::ros2::config::Ros2Overrides,
 }
 
 impl RunConfig {
@@ -117,6 +123,7 @@ impl RunConfig {
         if let Some(http) = overrides.http {
             self.http.apply(&http)?;
         }
+        overrides.ros2.apply(&mut self.ros2)?;
         Ok(())
     }
 
@@ -154,6 +161,7 @@ impl RunConfig {
             bail!("`snapshot.path` is empty");
         }
         positive("http.unhealthy_after_s", self.http.unhealthy_after_s)?;
+        self.ros2.validate()?;
         Ok(())
     }
 
@@ -302,6 +310,7 @@ mod tests {
                 listen: vec![],
                 snapshot: Some("m.snap".into()),
                 http: Some("127.0.0.1:9191".into()),
+                ..Default::default()
             })
             .unwrap();
         assert_eq!(config.core_config().robot_id, "r7");

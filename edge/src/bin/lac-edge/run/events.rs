@@ -5,6 +5,7 @@
 use std::time::Duration;
 
 use lac_edge::node::{QueryOutcome, SnapshotWrite};
+use lac_shared::RgbdFrame;
 use zenoh::bytes::ZBytes;
 
 /// A raw rgbd payload and the clock reading when it arrived.
@@ -14,11 +15,20 @@ pub struct Arrived {
     pub at: Duration,
 }
 
+/// A frame the ROS 2 inputs assembled, and the clock reading when it was complete.
+#[derive(Debug)]
+pub struct DecodedArrived {
+    pub frame: Box<RgbdFrame>,
+    pub at: Duration,
+}
+
 /// One input of the node loop.
 #[derive(Debug)]
 pub enum Event {
     /// A frame is waiting in the latest-frame slot.
     FrameReady,
+    /// A ROS 2 frame is waiting in the decoded-frame slot.
+    DecodedFrameReady,
     /// An rgbd payload of `bytes` bytes, over the payload limit, was turned away.
     PayloadOversized { bytes: usize },
     /// The query for keyframe `seq` ended, `round_trip` after it was sent.

@@ -9,6 +9,7 @@ pub mod events;
 pub mod http;
 pub mod metrics;
 pub mod node_loop;
+pub mod ros2;
 pub mod segmenter;
 pub mod shell;
 pub mod snapshots;

@@ -13,7 +13,8 @@ use zenoh::Wait;
 use zenoh::pubsub::Publisher;
 
 use super::cloud_query::QueryLauncher;
-use super::events::{Arrived, Event};
+use super::events::{Arrived, DecodedArrived, Event};
+use super::ros2::Ros2Loop;
 use super::snapshots::SnapshotWriter;
 use super::status_feed::{Published, StatusFeed};
 
@@ -47,6 +48,8 @@ pub struct NodeLoopParts {
     pub snapshots: Option<SnapshotWriter>,
     /// Where each status publish is also left for the HTTP endpoint.
     pub feed: StatusFeed,
+    /// The ROS 2 front end, when `[ros2]` is enabled: its frames and its outputs.
+    pub ros2: Option<(Arc<LatestSlot<DecodedArrived>>, Ros2Loop)>,
 }
 
 /// The node and everything it talks to.
@@ -59,19 +62,23 @@ pub struct NodeLoop {
     queries: QueryLauncher,
     snapshots: Option<SnapshotWriter>,
     feed: StatusFeed,
+    ros2: Option<(Arc<LatestSlot<DecodedArrived>>, Ros2Loop)>,
 }
 
 impl NodeLoop {
     pub fn new(parts: NodeLoopParts) -> Self {
-        let NodeLoopParts { node, clock, frames, events, outputs, queries, snapshots, feed } =
+        let NodeLoopParts { node, clock, frames, events, outputs, queries, snapshots, feed, ros2 } =
             parts;
-        Self { node, clock, frames, events, outputs, queries, snapshots, feed }
+        Self { node, clock, frames, events, outputs, queries, snapshots, feed, ros2 }
     }
 
     /// Runs until a shutdown event; then the final snapshot and status.
     pub fn run(mut self) {
         loop {
             self.feed.beat();
+            if let Some((_, ros2)) = &self.ros2 {
+                self.node.set_shell_counters(ros2.counters());
+            }
             self.apply(Input::Tick);
             let wait = self.node.next_deadline().saturating_sub(self.clock.now());
             match self.events.recv_timeout(wait) {
@@ -91,6 +98,16 @@ impl NodeLoop {
                 let payload = arrived.payload.to_bytes();
                 self.apply(Input::Frame {
                     payload: &payload,
+                    arrived_at: arrived.at,
+                    dropped_before,
+                });
+            }
+            Event::DecodedFrameReady => {
+                let Some(slot) = self.ros2.as_ref().map(|(slot, _)| slot.clone()) else { return };
+                let Some(arrived) = slot.take() else { return };
+                let dropped_before = slot.take_dropped();
+                self.apply(Input::DecodedFrame {
+                    frame: &arrived.frame,
                     arrived_at: arrived.at,
                     dropped_before,
                 });
@@ -117,6 +134,9 @@ impl NodeLoop {
     fn carry_out(&mut self, action: Action) {
         match action {
             Action::Publish { topic, payload } => {
+                if let Some((_, ros2)) = &mut self.ros2 {
+                    ros2.outputs.on_publish(topic, &payload, &self.node);
+                }
                 if let Err(e) = self.outputs.publisher(topic).put(payload).wait() {
                     self.node.handle(Input::PublishFailed { topic, error: e.to_string() });
                 }
@@ -149,6 +169,9 @@ impl NodeLoop {
         self.apply(Input::Shutdown);
         self.apply(Input::Finish);
         self.feed.stop();
+        if let Some((_, ros2)) = self.ros2 {
+            ros2.outputs.undeclare();
+        }
         let Outputs { cmd_vel, costmap, hazards, status } = self.outputs;
         for publisher in [cmd_vel, costmap, hazards, status] {
             if let Err(e) = publisher.undeclare().wait() {

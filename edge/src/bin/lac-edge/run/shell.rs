@@ -23,6 +23,7 @@ use super::config::RunConfig;
 use super::events::{Arrived, Event};
 use super::http::HttpServer;
 use super::node_loop::{NodeLoop, NodeLoopParts, Outputs};
+use super::ros2;
 use super::segmenter;
 use super::snapshots::{self, SnapshotWriter};
 use super::status_feed::StatusFeed;
@@ -136,6 +137,20 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
             .map(|_| Duration::from_secs_f64(config.snapshot.interval_s)),
         summary: (summary > 0.0).then(|| Duration::from_secs_f64(summary)),
     };
+    // ROS 2: the node and its outputs now, its inputs once the loop runs.
+    let mut ros2_node = None;
+    let ros2_frames = Arc::new(LatestSlot::new());
+    let ros2_loop = if config.ros2.enabled {
+        let r = &config.ros2;
+        let mut node = ros2::Ros2Node::declare(session.clone(), r.naming(), &r.node_name).await?;
+        let outputs = ros2::Ros2Outputs::declare(&mut node, r, config.limits.clone()).await?;
+        let counters = Default::default();
+        ros2_node = Some(node);
+        Some((ros2_frames.clone(), ros2::Ros2Loop { outputs, counters }))
+    } else {
+        None
+    };
+    let ros2_counters = ros2_loop.as_ref().map(|(_, l)| l.counters.clone());
     let node = EdgeNode::new(core, NodeConfig::new(config.limits.clone(), periods), started);
     let node_loop = NodeLoop::new(NodeLoopParts {
         node,
@@ -146,6 +161,7 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
         queries,
         snapshots: snapshot_writer,
         feed,
+        ros2: ros2_loop,
     });
     let (done_tx, mut done_rx) = tokio::sync::oneshot::channel::<()>();
     let core_thread = std::thread::Builder::new()
@@ -200,6 +216,25 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
             .await
             .map_err(zerr("cannot watch cloud liveliness"))?
     };
+    if let (Some(node), Some(counters)) = (&mut ros2_node, ros2_counters) {
+        ros2::inbound::subscribe(
+            node,
+            &config.ros2,
+            id.as_str(),
+            counters,
+            ros2_frames,
+            events_tx.clone(),
+            clock,
+        )
+        .await?;
+        info!(
+            convention = ?config.ros2.convention,
+            domain_id = config.ros2.domain_id,
+            namespace = %config.ros2.namespace,
+            costmap_only = config.ros2.costmap_only,
+            "ROS 2 front end running"
+        );
+    }
     let token = session
         .liveliness()
         .declare_token(keys.health_edge(&id))
@@ -223,6 +258,9 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
     };
 
     // Stop the inputs, then let the loop finish (final snapshot, last status).
+    if let Some(node) = ros2_node {
+        node.close().await;
+    }
     for (what, result) in [("frames", rgbd.undeclare().await), ("goals", goal.undeclare().await)] {
         if let Err(e) = result {
             warn!(what, error = %e, "cannot undeclare a subscriber");
