@@ -41,13 +41,10 @@ fn brute_force_costs(
     }
     dist[start] = 0.0;
     let r = 1.0; // the test grids use 1 m cells
-    loop {
-        let Some(u) = (0..n)
-            .filter(|&i| !done[i] && dist[i].is_finite())
-            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
-        else {
-            break;
-        };
+    while let Some(u) = (0..n)
+        .filter(|&i| !done[i] && dist[i].is_finite())
+        .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+    {
         done[u] = true;
         let (ux, uy) = ((u % w) as i64, (u / w) as i64);
         let cu = cell(u).unwrap_or(f32::INFINITY);
