@@ -45,7 +45,7 @@ fn lac_sim() -> PathBuf {
             .filter_map(|l| serde_json::from_str::<Value>(l).ok())
             .filter(|v| v["target"]["name"] == "lac-sim")
             .filter_map(|v| v["executable"].as_str().map(PathBuf::from))
-            .last()
+            .next_back()
             .expect("cargo names the lac-sim executable")
     })
     .clone()

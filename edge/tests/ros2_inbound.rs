@@ -251,8 +251,10 @@ fn a_compressed_png_colour_image_decodes() {
     };
     a.push(InboundMessage::CompressedColor(msg)).unwrap();
     a.push(InboundMessage::Depth(depth_image(2.0, 3, 2))).unwrap();
-    let mut odom = lac_shared::ros2::msgs::nav_msgs::Odometry::default();
-    odom.header = header(1.0, "odom");
+    let mut odom = lac_shared::ros2::msgs::nav_msgs::Odometry {
+        header: header(1.0, "odom"),
+        ..Default::default()
+    };
     odom.pose.pose.orientation.w = 1.0;
     a.push(InboundMessage::Odometry(odom.clone())).unwrap();
     odom.header = header(3.0, "odom");

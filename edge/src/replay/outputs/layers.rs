@@ -17,7 +17,7 @@ pub fn write_layers(dir: &Path, map: &CostMapEngine) -> Result<Vec<PathBuf>, Out
     let g = *map.geometry();
     let mut extra = BTreeMap::new();
     let gaussian =
-        serde_yaml::to_value(&map.config().gaussian).map_err(|e| OutputError::write(dir, e))?;
+        serde_yaml::to_value(map.config().gaussian).map_err(|e| OutputError::write(dir, e))?;
     extra.insert("gaussian".to_string(), gaussian);
     let mut written = Vec::new();
     for name in LAYER_NAMES {

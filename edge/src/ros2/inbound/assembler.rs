@@ -21,7 +21,9 @@ use super::tf_buffer::{LookupError, TfBuffer};
 const ODOM_WORLD: &str = "odometry world";
 const ODOM_BASE: &str = "odometry base";
 
-/// One ROS 2 message the assembler takes, by the role of its topic.
+/// One ROS 2 message the assembler takes, by the role of its topic. Each is moved into
+/// `push` once, so the covariance-carrying odometry variant stays unboxed.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum InboundMessage {
     Color(Image),
@@ -363,8 +365,7 @@ impl FrameAssembler {
     /// tolerance and no closer partner is waiting; images too old for any partner drop.
     fn pair(&mut self) {
         let tol = self.config.pair_tolerance_s;
-        loop {
-            let (Some(c), Some(d)) = (self.colours.front(), self.depths.front()) else { break };
+        while let (Some(c), Some(d)) = (self.colours.front(), self.depths.front()) {
             let (cs, ds) = (c.stamp, d.stamp);
             let closer_depth =
                 self.depths.get(1).is_some_and(|d2| (d2.stamp - cs).abs() < (ds - cs).abs());
