@@ -560,6 +560,8 @@ fn unseen_cells_carry_the_unknown_planning_cost_until_a_ray_sees_them() {
         CostMapEngine::restore(priced.config().clone(), priced.snapshot(), None).unwrap();
     assert_unknown_priced(&restored, &plain, 0.3);
     let bad = MapConfig { unknown_planning_cost: Some(1.0), ..MapConfig::default() };
-    let err = CostMapEngine::new(bad, 0.0, 0.0).err().expect("1.0 is lethal, not a cost");
+    let Err(err) = CostMapEngine::new(bad, 0.0, 0.0) else {
+        panic!("1.0 is lethal, not a cost");
+    };
     assert!(err.to_string().contains("map.unknown_planning_cost"), "{err}");
 }
