@@ -4,6 +4,7 @@
 pub mod camera_pose;
 pub mod driver;
 pub mod input;
+pub mod lac_mcap;
 pub mod outputs;
 pub mod reports;
 pub mod rosbag2;
