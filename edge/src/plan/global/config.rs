@@ -10,7 +10,8 @@ use crate::plan::PlanError;
 pub const MAX_COARSE_CELLS: usize = 4_000_000;
 
 /// Parameters of the coarse global layer. Defaults: on, 0.2 m cells over a 100 m square
-/// centred where the map started, unknown cells priced 0.1, a route search every second.
+/// centred where the map started, unknown cells priced 0.1, a route search every second,
+/// engaged for goals at least 3 m beyond the window.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GlobalRouteConfig {
@@ -35,7 +36,9 @@ pub struct GlobalRouteConfig {
     /// The held subgoal is replaced once it lies this far from the current route.
     pub route_deviation_m: f64,
     /// Only goals at least this far outside the window (metres beyond its edge) use the
-    /// layer; nearer ones are clamped to the window as without it.
+    /// layer; nearer ones are clamped to the window as without it. The default 3 m keeps
+    /// the paper's scenarios (goals at most 2.4 m beyond the experiment's 12 m window)
+    /// planned exactly as before the layer existed.
     pub engage_beyond_m: f64,
 }
 
@@ -51,7 +54,7 @@ impl Default for GlobalRouteConfig {
             subgoal_max_cost: 0.5,
             hold_distance_m: 2.0,
             route_deviation_m: 1.0,
-            engage_beyond_m: 0.0,
+            engage_beyond_m: 3.0,
         }
     }
 }
