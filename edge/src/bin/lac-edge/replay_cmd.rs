@@ -1,5 +1,5 @@
 //! `lac-edge replay`: runs the edge core offline over a recorded RGB-D run (a TUM RGB-D
-//! folder or a rosbag2 MCAP) in time-stamp order, with hazards from recorded reports, and
+//! folder, a rosbag2 MCAP or a LaC recording) in time-stamp order, with hazards from recorded reports, and
 //! writes the final map layers, a bird's-eye PNG and a summary JSON into `--out`.
 
 mod inputs;
@@ -28,7 +28,7 @@ use inputs::InputKind;
 
 #[derive(Debug, Clone, Args)]
 pub struct ReplayArgs {
-    /// Recording: a TUM RGB-D folder or a rosbag2 MCAP file.
+    /// Recording: a TUM RGB-D folder, a rosbag2 MCAP file or a LaC recording (MCAP).
     #[arg(long)]
     pub input: PathBuf,
     /// The `lac-edge run` configuration (TOML): robot id, `[edge]`, segmenter, goal.
@@ -142,8 +142,22 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     if !(args.rate.is_finite() && args.rate >= 0.0) {
         bail!("--rate {}: must be >= 0", args.rate);
     }
-    let config = load_config(&args)?;
+    let mut config = load_config(&args)?;
     let kind = inputs::detect(&args.input)?;
+    let lac = match kind {
+        InputKind::Lac => Some(
+            lac_edge::replay::lac_mcap::LacRecording::open(&args.input)
+                .with_context(|| format!("opening LaC recording {}", args.input.display()))?,
+        ),
+        _ => None,
+    };
+    // Without --config, a LaC recording runs with the edge configuration it was recorded with.
+    if args.config.is_none()
+        && let Some(recorded) = lac.as_ref().and_then(|r| r.setup().config.clone())
+    {
+        config.robot_id = recorded.robot_id.clone();
+        config.edge = recorded;
+    }
     let reports = match &args.reports {
         Some(path) => Some(ReportSchedule::load(path)?),
         None => None,
@@ -154,6 +168,9 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     let mut core =
         EdgeCore::with_clock(config.core_config(), backend, Arc::new(MonotonicClock::new()))
             .context("starting the edge core")?;
+    if let Some(snapshot) = lac.as_ref().and_then(|r| r.setup().initial_map.clone()) {
+        core.restore_snapshot(snapshot).context("the recording's initial map")?;
+    }
     let options = DriveOptions {
         rate: args.rate,
         reports: reports.clone(),
@@ -173,6 +190,17 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
             reader.insert("outside_groundtruth".to_string(), sequence.outside_groundtruth() as u64);
             let (stats, error) =
                 drive(&mut core, inputs::tum_stream(&sequence, &robot_id, k), options);
+            (stats, error, reader)
+        }
+        InputKind::Lac => {
+            let Some(mut recording) = lac else { bail!("the LaC recording was not opened") };
+            let (stats, error) = drive(
+                &mut core,
+                recording.by_ref().map(|r| r.map_err(anyhow::Error::from)),
+                options,
+            );
+            let mut reader = BTreeMap::new();
+            reader.insert("inputs_read".to_string(), recording.inputs_read());
             (stats, error, reader)
         }
         InputKind::Rosbag2 => {

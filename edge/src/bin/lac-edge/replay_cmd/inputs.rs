@@ -15,6 +15,8 @@ use lac_edge::ros2::inbound::AssemblerConfig;
 pub enum InputKind {
     Tum,
     Rosbag2,
+    /// A recording `lac-edge run --record` or the simulator wrote.
+    Lac,
 }
 
 impl InputKind {
@@ -22,6 +24,7 @@ impl InputKind {
         match self {
             InputKind::Tum => "tum",
             InputKind::Rosbag2 => "rosbag2",
+            InputKind::Lac => "lac",
         }
     }
 }
@@ -37,12 +40,15 @@ pub fn detect(path: &Path) -> anyhow::Result<InputKind> {
     if !path.is_file() {
         bail!("--input {} does not exist", path.display());
     }
+    // LaC recordings are checked first: they carry ROS 2 channels too.
+    if lac_edge::replay::lac_mcap::is_lac_recording(path).unwrap_or(false) {
+        return Ok(InputKind::Lac);
+    }
     if is_rosbag2_mcap(path) {
         return Ok(InputKind::Rosbag2);
     }
     bail!(
-        "{} is neither a TUM RGB-D folder nor a rosbag2 MCAP (profile `ros2`); \
-         LaC recordings are not detected by this build",
+        "{} is neither a TUM RGB-D folder, a LaC recording nor a rosbag2 MCAP (profile `ros2`)",
         path.display()
     )
 }
