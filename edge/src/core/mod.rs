@@ -10,6 +10,7 @@ pub mod hazard_reach;
 pub mod map_summary;
 pub mod query_failure;
 pub mod rates;
+pub mod replay_input;
 
 pub use clock::{Clock, ManualClock, SharedClock};
 pub use config::{CloudConfig, EdgeConfig, EdgeConfigError, KeyframeConfig};

@@ -7,9 +7,10 @@ use std::path::{Path, PathBuf};
 use lac_shared::{Goal, HazardReport, RgbdFrame};
 
 use super::error::RecordError;
-use super::recorder::{RecordSetup, RecordSummary, Recorder, RecorderConfig};
+use super::events::{RecordSetup, RecorderConfig};
+use super::recorder::{RecordSummary, Recorder};
+use crate::core::replay_input::ReplayInput;
 use crate::core::{EdgeCore, FrameOutput};
-use crate::replay::ReplayInput;
 
 /// An optional recording of one core's run.
 #[derive(Default)]

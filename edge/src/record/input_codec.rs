@@ -5,7 +5,7 @@
 use lac_shared::{Goal, Hazard, HazardReport, RgbdFrame};
 use serde::{Deserialize, Serialize};
 
-use crate::replay::ReplayInput;
+use crate::core::replay_input::ReplayInput;
 
 /// Largest `/lac/edge_input` message decoded (a 4K RGB-D frame with labels fits).
 pub const MAX_INPUT_BYTES: usize = 256 << 20;

@@ -14,6 +14,7 @@
 //! [`RecorderConfig::map_period_s`] (1 s of robot time by default).
 
 pub mod error;
+pub mod events;
 pub mod hook;
 pub mod input_codec;
 pub mod map_sample;
@@ -23,9 +24,8 @@ pub mod topics;
 pub mod writer;
 
 pub use error::RecordError;
+pub use events::{Backpressure, RecordEvent, RecordSetup, RecorderConfig};
 pub use hook::{RecordHook, numbered_path};
 pub use input_codec::{InputDecodeError, RecordedInput, decode_input, encode_input};
 pub use map_sample::MapSample;
-pub use recorder::{
-    Backpressure, RecordEvent, RecordSetup, RecordSummary, Recorder, RecorderConfig,
-};
+pub use recorder::{RecordSummary, Recorder};

@@ -21,17 +21,17 @@ use serde_json::json;
 use tracing::warn;
 
 use super::error::RecordError;
+use super::events::{RecordEvent, RecordSetup, RecorderConfig};
 use super::input_codec::{
     EDGE_INPUT_FORMAT_VERSION, EDGE_INPUT_MESSAGE_ENCODING, EDGE_INPUT_SCHEMA_ENCODING,
     EDGE_INPUT_SCHEMA_NAME, EDGE_INPUT_SCHEMA_TEXT, RecordedInput, encode_input,
 };
 use super::map_sample::MapSample;
-use super::recorder::{RecordEvent, RecordSetup, RecorderConfig};
 use super::ros_messages as ros;
 use super::topics;
 use crate::core::PlanState;
 use crate::core::convert::keyframe_jpeg;
-use crate::replay::ReplayInput;
+use crate::core::replay_input::ReplayInput;
 
 /// What the writer wrote.
 #[derive(Debug, Clone, Default)]

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use lac_shared::Goal;
 
-use super::input::ReplayInput;
+use super::ReplayInput;
 use super::reports::{Answer, ReportSchedule};
 use crate::core::EdgeCore;
 

@@ -3,7 +3,6 @@
 
 pub mod camera_pose;
 pub mod driver;
-pub mod input;
 pub mod lac_mcap;
 pub mod outputs;
 pub mod reports;
@@ -11,4 +10,4 @@ pub mod rosbag2;
 pub mod tum;
 pub mod tum_frames;
 
-pub use input::{ReplayInput, ReplaySetup};
+pub use crate::core::replay_input::{ReplayInput, ReplaySetup};

@@ -18,7 +18,7 @@ use mcap::records::Record;
 pub use error::{Progress, Rosbag2Error};
 use records::{OP_FOOTER, RecordWalker, TopRecord, WalkError, opcode_name};
 
-use super::input::ReplayInput;
+use super::ReplayInput;
 use crate::ros2::inbound::{AssemblerConfig, AssemblerCounters, FrameAssembler};
 
 /// Largest top-level record (e.g. a chunk) read into memory.

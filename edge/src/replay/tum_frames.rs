@@ -4,8 +4,8 @@
 
 use lac_shared::{CameraIntrinsics, ColorImage, DepthImage, FrameHeader, Pose3, RgbdFrame};
 
+use super::ReplayInput;
 use super::camera_pose::split_camera_pose;
-use super::input::ReplayInput;
 use super::tum::{TumError, TumFrame, TumSequence};
 
 /// The TUM ROS default intrinsics of the 640x480 Kinect images (fx, fy, cx, cy).

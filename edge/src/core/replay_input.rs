@@ -4,7 +4,7 @@
 
 use lac_shared::{Goal, HazardReport, RgbdFrame};
 
-use crate::core::EdgeConfig;
+use super::EdgeConfig;
 use crate::map::snapshot::MapSnapshot;
 
 /// One input to [`crate::core::EdgeCore`], in the order the recording delivers it.
