@@ -23,22 +23,9 @@ fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// Builds `lac-sim` (the simulator is not a dependency of the edge) and returns its path.
+/// `lac-sim` (the simulator is not a dependency of the edge).
 fn lac_sim() -> PathBuf {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(cargo)
-        .args(["build", "-p", "lac-sim", "--bin", "lac-sim", "--message-format=json"])
-        .current_dir(workspace())
-        .output()
-        .expect("cargo runs");
-    assert!(out.status.success(), "building lac-sim: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
-        .filter(|v| v["target"]["name"] == "lac-sim")
-        .filter_map(|v| v["executable"].as_str().map(PathBuf::from))
-        .next_back()
-        .expect("cargo names the lac-sim executable")
+    lac_tests::cargo_bin("lac-sim", "lac-sim")
 }
 
 /// One recorded run, shared by the tests: (out dir, recording, results.json).

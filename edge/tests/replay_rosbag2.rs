@@ -29,26 +29,10 @@ fn python() -> PathBuf {
     lac_tests::venv_python("rosbags, numpy and Pillow")
 }
 
-/// Builds `lac-sim` (the simulator is not a dependency of the edge) and returns its path.
+/// `lac-sim` (the simulator is not a dependency of the edge), built once per test binary.
 fn lac_sim() -> PathBuf {
     static BIN: OnceLock<PathBuf> = OnceLock::new();
-    BIN.get_or_init(|| {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let out = Command::new(cargo)
-            .args(["build", "-p", "lac-sim", "--bin", "lac-sim", "--message-format=json"])
-            .current_dir(workspace())
-            .output()
-            .expect("cargo runs");
-        assert!(out.status.success(), "building lac-sim: {}", String::from_utf8_lossy(&out.stderr));
-        String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .filter_map(|l| serde_json::from_str::<Value>(l).ok())
-            .filter(|v| v["target"]["name"] == "lac-sim")
-            .filter_map(|v| v["executable"].as_str().map(PathBuf::from))
-            .next_back()
-            .expect("cargo names the lac-sim executable")
-    })
-    .clone()
+    BIN.get_or_init(|| lac_tests::cargo_bin("lac-sim", "lac-sim")).clone()
 }
 
 fn check(out: &Output, what: &str) {

@@ -4,6 +4,7 @@
 
 mod support;
 
+pub use support::cargo_bin::cargo_bin;
 pub use support::http::{HttpResponse, http_get, http_request};
 pub use support::ports::{free_port, loopback_client, loopback_peer, tcp_endpoint};
 pub use support::process::{Spawned, SpawnedBuilder};

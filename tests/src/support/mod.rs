@@ -1,5 +1,6 @@
 //! The helper modules behind the crate's root re-exports.
 
+pub mod cargo_bin;
 pub mod http;
 pub mod ports;
 pub mod process;
