@@ -1,5 +1,6 @@
 //! The methods beyond the paper: `lac-reach` and `lac-reach+e2map` parse by name, turn
-//! hazard reach on in the edge's map and nothing else, and run a scenario to the end.
+//! hazard reach and the unknown planning cost on in the edge's map and nothing else, and
+//! run a scenario to the end.
 
 use std::path::Path;
 
@@ -18,7 +19,7 @@ fn scenario(name: &str) -> Scenario {
 }
 
 #[test]
-fn reaching_methods_parse_and_differ_from_lac_only_in_reach() {
+fn reaching_methods_parse_and_differ_from_lac_only_in_reach_and_unknown_cost() {
     let reach = Method::parse("lac-reach").unwrap();
     let reach_e2map = Method::parse("lac-reach+e2map").unwrap();
     assert_eq!((reach, reach_e2map), (Method::LacReach, Method::LacReachE2Map));
@@ -32,7 +33,10 @@ fn reaching_methods_parse_and_differ_from_lac_only_in_reach() {
         extended.configure_map(&mut b);
         assert_eq!(a.gaussian.reach, ReachMode::Off);
         assert_eq!(b.gaussian.reach, ReachMode::On);
+        assert_eq!(a.unknown_planning_cost, None, "the paper plans unseen cells as free");
+        assert_eq!(b.unknown_planning_cost, Some(0.3));
         b.gaussian.reach = ReachMode::Off;
+        b.unknown_planning_cost = None;
         assert_eq!(a, b);
     }
     assert!(Method::parse("lac+reach").is_err());
