@@ -16,6 +16,7 @@ use super::input::{Input, SnapshotWrite};
 use super::robot_clock::RobotClock;
 use super::timers::Timers;
 use crate::core::{Counter, EdgeCore, PlanState, SharedClock};
+use crate::record::{RecordHook, RecordSummary};
 
 /// Clock readings of the frame whose outputs the shell is sending.
 #[derive(Debug, Clone, Copy)]
@@ -54,6 +55,12 @@ pub struct EdgeNode {
     pub(super) last_plan: PlanState,
     /// Counters the shell keeps (e.g. its ROS 2 front end), merged into the status.
     shell_counters: BTreeMap<String, u64>,
+    /// The optional recording of the core's inputs and outputs.
+    pub(super) record: RecordHook,
+    /// What the recording held when it was finished.
+    pub(super) record_summary: Option<RecordSummary>,
+    /// Recording events dropped, as of the last status (none when not recording).
+    pub(super) record_dropped: Option<u64>,
 }
 
 impl EdgeNode {
@@ -73,6 +80,9 @@ impl EdgeNode {
             stopping: false,
             last_plan: PlanState::default(),
             shell_counters: BTreeMap::new(),
+            record: RecordHook::off(),
+            record_summary: None,
+            record_dropped: None,
             clock,
             config,
             core,
@@ -102,12 +112,15 @@ impl EdgeNode {
         self.core.counter(counter)
     }
 
-    /// The status now: the core's, with the timings measured around it and the shell's
-    /// counters.
+    /// The status now: the core's, with the timings measured around it, the shell's
+    /// counters and, when recording, the recording's drops.
     pub fn status(&self) -> EdgeStatus {
         let mut status = self.core.status(self.now());
         status.stage_ms.extend(self.io_ms.iter().map(|(k, v)| (k.clone(), *v)));
         status.counters.extend(self.shell_counters.iter().map(|(k, v)| (k.clone(), *v)));
+        if let Some(dropped) = self.record_dropped {
+            status.counters.insert(super::recording::RECORD_DROPPED.into(), dropped);
+        }
         status
     }
 
@@ -164,7 +177,10 @@ impl EdgeNode {
                     actions.push(Action::FinishSnapshots { last });
                 }
             }
-            Input::Finish => self.status_actions(&mut actions),
+            Input::Finish => {
+                self.finish_recording();
+                self.status_actions(&mut actions);
+            }
         }
         actions
     }
@@ -173,7 +189,7 @@ impl EdgeNode {
         match Goal::from_json(bytes, &self.config.limits) {
             Ok(goal) => {
                 info!(x = goal.x, y = goal.y, yaw = ?goal.yaw, "new goal");
-                self.core.set_goal(goal);
+                self.set_goal(goal);
             }
             Err(e) => {
                 self.core.count(Counter::GoalsRejected);

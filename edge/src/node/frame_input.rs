@@ -75,10 +75,12 @@ impl EdgeNode {
         let decoded = self.clock.now();
         self.robot_clock.anchor(stamp, arrived);
         // The core runs on robot time: `now` is the frame's own stamp.
+        self.record.frame(frame, stamp);
         let Ok(output) = self.core.on_frame(frame, stamp) else {
             // The core counted and logged it.
             return;
         };
+        self.record.after_frame(&self.core, stamp, &output);
         let processed = self.clock.now();
         self.io_ms.insert("queue".into(), ms(started.saturating_sub(arrived)));
         self.io_ms.insert("decode".into(), ms(decoded.saturating_sub(started)));
@@ -108,7 +110,7 @@ impl EdgeNode {
                 Err(e) => {
                     let failure =
                         QueryFailure::EncodeFailed(format!("cannot encode the keyframe: {e}"));
-                    self.core.on_query_failed(keyframe.seq, stamp, failure);
+                    self.fail_query(keyframe.seq, stamp, failure);
                 }
             }
         }

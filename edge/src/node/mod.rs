@@ -1,6 +1,7 @@
 //! The edge protocol as a library state machine with no I/O of its own: wire bytes,
 //! query outcomes, liveliness changes and ticks go in with their arrival times; actions
-//! (publish, query, write a snapshot) come out for a shell to carry out.
+//! (publish, query, write a snapshot) come out for a shell to carry out. An optional
+//! recording hands copies of the core's inputs and outputs to its own writer thread.
 
 pub mod action;
 pub mod config;
@@ -16,6 +17,7 @@ pub mod timers;
 mod cloud_tokens;
 mod frame_input;
 mod query_input;
+mod recording;
 mod status_output;
 
 pub use action::{Action, StatusShare, Topic};
@@ -25,5 +27,6 @@ pub use input::{Input, QueryOutcome, SnapshotWrite};
 pub use latest::LatestSlot;
 pub use payload_gate::PayloadGate;
 pub use query_replies::ReplyCollector;
+pub use recording::RECORD_DROPPED;
 pub use restore::{RestoreOutcome, StoredSnapshot, restore_stored};
 pub use robot_clock::RobotClock;

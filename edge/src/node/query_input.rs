@@ -23,6 +23,7 @@ impl EdgeNode {
                     self.io_ms.insert("keyframe_overhead".into(), (rtt_ms - vlm_ms).max(0.0));
                     let hazards = report.labels();
                     let answered = report.keyframe_seq;
+                    self.record.report(&report, now);
                     match self.core.on_report(report, now) {
                         Ok(()) => {
                             info!(seq, answered, ?hazards, "hazard report applied");
@@ -49,6 +50,6 @@ impl EdgeNode {
             QueryOutcome::NoReply { timed_out: false } => QueryFailure::Unanswered,
             QueryOutcome::Failed(text) => QueryFailure::SendFailed(text),
         };
-        self.core.on_query_failed(seq, now, failure);
+        self.fail_query(seq, now, failure);
     }
 }

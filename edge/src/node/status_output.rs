@@ -8,6 +8,7 @@ use super::edge_node::EdgeNode;
 
 impl EdgeNode {
     pub(super) fn status_actions(&mut self, actions: &mut Vec<Action>) {
+        self.refresh_record_dropped();
         let status = self.status();
         let status_json = match status.to_json() {
             Ok(bytes) => {
