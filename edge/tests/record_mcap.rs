@@ -2,8 +2,10 @@
 //! read by the independent Python `mcap` reader (every channel, schema and count, the
 //! summary's statistics) with a few messages decoded by `rosbags` from the embedded
 //! schemas; read back by the LaC reader and replayed into a fresh edge core, it rebuilds
-//! the fused map the run wrote (`.npy`). Truncated and corrupt files end with an error
-//! naming the offset; the `/lac/edge_input` decoder survives arbitrary bytes.
+//! the fused map the run wrote (`.npy`), in the library and through the `lac-edge replay`
+//! command, whose own `replay.mcap` the Python reader reads too. Truncated and corrupt
+//! files end with an error naming the offset; the `/lac/edge_input` decoder survives
+//! arbitrary bytes.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -218,17 +220,81 @@ fn replay_fused(recording: &Path) -> (usize, usize, Vec<f32>) {
 fn replaying_the_recording_rebuilds_the_fused_map_the_run_wrote() {
     let run = recorded_run();
     assert!(is_lac_recording(&run.mcap).expect("readable"));
-    let fused_npy = std::fs::read_dir(&run.out)
-        .expect("out dir")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .find(|p| p.to_string_lossy().ends_with("_fused.npy"))
-        .expect("lac-sim run wrote the fused layer");
-    let (h, w, expected) = read_npy_f32(&fused_npy).expect("npy reads");
+    let (h, w, expected) = read_npy_f32(&run_fused_npy(run)).expect("npy reads");
     let (rh, rw, replayed) = replay_fused(&run.mcap);
     assert_eq!((rh, rw), (h, w));
     let max_err = expected.iter().zip(&replayed).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
     assert!(max_err <= 1e-6, "max abs error {max_err}");
     assert!(expected.iter().any(|&v| v > 0.0 && v < 1.0), "the map has hazard cost to compare");
+}
+
+/// The run's fused layer, as `lac-sim run` wrote it.
+fn run_fused_npy(run: &RecordedRun) -> PathBuf {
+    std::fs::read_dir(&run.out)
+        .expect("out dir")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.to_string_lossy().ends_with("_fused.npy"))
+        .expect("lac-sim run wrote the fused layer")
+}
+
+#[test]
+fn lac_edge_replay_cli_rebuilds_the_fused_map_and_records_a_readable_replay() {
+    let run = recorded_run();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("replay");
+    let result = Command::new(lac_tests::cargo_bin("lac-edge", "lac-edge"))
+        .args(["replay", "--input"])
+        .arg(&run.mcap)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("lac-edge runs");
+    assert!(
+        result.status.success(),
+        "lac-edge replay failed:\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+
+    // The fused map, against the one the run wrote (NaN where NaN).
+    let (h, w, expected) = read_npy_f32(&run_fused_npy(run)).expect("run npy reads");
+    let (rh, rw, replayed) = read_npy_f32(&out.join("map_fused.npy")).expect("replay npy reads");
+    assert_eq!((rh, rw), (h, w));
+    let mut max_err = 0.0f32;
+    for (i, (a, b)) in expected.iter().zip(&replayed).enumerate() {
+        assert_eq!(a.is_nan(), b.is_nan(), "cell {i}: run {a}, replay {b}");
+        if !a.is_nan() {
+            max_err = max_err.max((a - b).abs());
+        }
+    }
+    assert!(max_err <= 1e-6, "max abs error {max_err}");
+    assert!(expected.iter().any(|&v| v > 0.0 && v < 1.0), "the map has hazard cost to compare");
+
+    // The replay's own recording: every channel the run's has, the same core inputs.
+    let replay_mcap = out.join("replay.mcap");
+    let summary: Value = serde_json::from_slice(
+        &std::fs::read(out.join("summary.json")).expect("summary.json written"),
+    )
+    .expect("summary parses");
+    let listed = summary["outputs"].as_array().expect("outputs listed");
+    assert!(listed.iter().any(|o| o == "replay.mcap"), "{listed:?}");
+    assert!(is_lac_recording(&replay_mcap).expect("readable"));
+    let original = python_read(&run.mcap);
+    let replay = python_read(&replay_mcap);
+    let channels = replay["channels"].as_object().expect("channels");
+    for (topic, schema) in EXPECTED_SCHEMAS {
+        let c = channels.get(*topic).unwrap_or_else(|| panic!("{topic} missing: {channels:?}"));
+        assert_eq!(c["schema"], *schema, "{topic}");
+        assert_eq!(replay["decoded_counts"][topic], c["count"], "{topic} decoded");
+    }
+    let count = |py: &Value, t: &str| py["channels"][t]["count"].as_u64().unwrap_or(0);
+    assert!(count(&replay, "/lac/edge_input") > 0);
+    assert_eq!(count(&replay, "/lac/edge_input"), count(&original, "/lac/edge_input"));
+    for t in ["/camera/color/image_raw/compressed", "/lac/hazard_reports", "/goal_pose"] {
+        assert_eq!(count(&replay, t), count(&original, t), "{t}");
+    }
+    for (topic, c) in channels {
+        assert_eq!(replay["summary_counts"][topic], c["count"], "{topic} summary count");
+    }
 }
 
 #[test]

@@ -1,26 +1,31 @@
 //! Runs the edge core over a recording's inputs in their order: frames through
-//! `on_frame`, keyframes answered from recorded reports (see [`super::reports`]) after
-//! their recorded latency, goals and recorded reports/failures as the recording gives
-//! them. Optionally paced at a multiple of real time.
+//! `on_frame`, keyframes answered by a [`KeyframeAnswers`] (recorded reports, a cloud)
+//! at the time each answer gives, goals and recorded reports/failures as the recording
+//! gives them; every core input and output goes to a [`RecordHook`] as it happens.
+//! Optionally paced at a multiple of real time.
 
 use std::time::{Duration, Instant};
 
 use lac_shared::Goal;
 
 use super::ReplayInput;
-use super::reports::{Answer, ReportSchedule};
+use super::answers::KeyframeAnswers;
+use super::reports::Answer;
 use crate::core::EdgeCore;
+use crate::record::RecordHook;
 
 /// How to drive the core.
-#[derive(Debug, Clone, Default)]
-pub struct DriveOptions {
+#[derive(Default)]
+pub struct DriveOptions<'a> {
     /// Multiple of real time (1 = as recorded); 0 = as fast as possible.
     pub rate: f64,
-    /// Recorded reports answering the core's keyframes; `None` uses the recording's own
-    /// reports and failures (if any).
-    pub reports: Option<ReportSchedule>,
-    /// A goal set before the first frame.
+    /// What answers the core's keyframes; `None` uses the recording's own reports and
+    /// failures (if any).
+    pub answers: Option<&'a mut dyn KeyframeAnswers>,
+    /// A goal set before the first input (recorded at that input's time).
     pub goal: Option<Goal>,
+    /// Where the replayed core's inputs and outputs are recorded (off by default).
+    pub record: Option<&'a mut RecordHook>,
 }
 
 /// What driving produced, besides the core's state.
@@ -40,7 +45,7 @@ pub struct DriveStats {
     pub keyframes_failed: u64,
     /// Answers scheduled after the last input.
     pub pending_at_end: usize,
-    /// Recorded outcomes never asked for.
+    /// Answers held and never asked for (recorded reports left over).
     pub reports_unused: usize,
     /// Reports or failures in the recording ignored because `--reports` replaced them.
     pub recording_reports_ignored: u64,
@@ -52,7 +57,7 @@ pub struct DriveStats {
 pub fn drive<I, E>(
     core: &mut EdgeCore,
     inputs: I,
-    mut options: DriveOptions,
+    options: DriveOptions<'_>,
 ) -> (DriveStats, Option<E>)
 where
     I: IntoIterator<Item = Result<ReplayInput, E>>,
@@ -61,9 +66,9 @@ where
     let mut stats = DriveStats::default();
     let mut pending: Vec<(u64, Answer)> = Vec::new();
     let mut answer_index = 0u64;
-    if let Some(goal) = options.goal {
-        core.set_goal(goal);
-    }
+    let DriveOptions { rate, mut answers, mut goal, record } = options;
+    let mut no_record = RecordHook::off();
+    let rec = record.unwrap_or(&mut no_record);
     let robot_id = core.config().robot_id.clone();
     let mut pace: Option<(f64, Instant)> = None;
     let mut error = None;
@@ -76,10 +81,14 @@ where
             }
         };
         let t = input.time();
-        apply_due(core, &mut pending, Some(t), &mut stats);
-        if options.rate > 0.0 {
+        if let Some(goal) = goal.take() {
+            rec.goal(goal, t);
+            core.set_goal(goal);
+        }
+        apply_due(core, rec, &mut pending, Some(t), &mut stats);
+        if rate > 0.0 {
             let (t0, wall0) = *pace.get_or_insert((t, Instant::now()));
-            let due = Duration::from_secs_f64(((t - t0) / options.rate).max(0.0));
+            let due = Duration::from_secs_f64(((t - t0) / rate).max(0.0));
             if let Some(wait) = due.checked_sub(wall0.elapsed()) {
                 std::thread::sleep(wait);
             }
@@ -91,41 +100,46 @@ where
                 stats.last_t = Some(t);
                 let p = frame.header.base_in_world.translation;
                 stats.trajectory.push((p[0], p[1]));
+                rec.frame(&frame, t);
                 let start = Instant::now();
                 let result = core.on_frame(&frame, t);
                 stats.frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
                 match result {
                     Ok(out) => {
-                        if let Some(request) = out.keyframe {
+                        rec.after_frame(core, t, &out);
+                        if let Some(request) = &out.keyframe {
                             stats.keyframes_sent += 1;
-                            if let Some(schedule) = options.reports.as_mut() {
-                                let answer =
-                                    schedule.answer(request.seq, request.stamp, t, &robot_id);
+                            if let Some(answers) = answers.as_deref_mut() {
+                                let answer = answers.answer(request, t, &robot_id);
                                 pending.push((answer_index, answer));
                                 answer_index += 1;
                                 // Ties in time keep the order the keyframes were sent.
                                 pending.sort_by(|a, b| {
                                     a.1.at().total_cmp(&b.1.at()).then(a.0.cmp(&b.0))
                                 });
-                                apply_due(core, &mut pending, Some(t), &mut stats);
+                                apply_due(core, rec, &mut pending, Some(t), &mut stats);
                             }
                         }
                     }
                     Err(_) => stats.frames_rejected += 1,
                 }
             }
-            ReplayInput::Goal { goal, .. } => core.set_goal(goal),
+            ReplayInput::Goal { t, goal } => {
+                rec.goal(goal, t);
+                core.set_goal(goal);
+            }
             ReplayInput::Report { t, report } => {
-                if options.reports.is_some() {
+                if answers.is_some() {
                     stats.recording_reports_ignored += 1;
                 } else {
-                    apply(core, Answer::Report { at: t, report }, &mut stats);
+                    apply(core, rec, Answer::Report { at: t, report }, &mut stats);
                 }
             }
             ReplayInput::KeyframeFailed { t, seq, reason } => {
-                if options.reports.is_some() {
+                if answers.is_some() {
                     stats.recording_reports_ignored += 1;
                 } else {
+                    rec.keyframe_failed(seq, t, &reason);
                     core.on_keyframe_failed(seq, t, &reason);
                     stats.keyframes_failed += 1;
                 }
@@ -133,13 +147,14 @@ where
         }
     }
     stats.pending_at_end = pending.len();
-    stats.reports_unused = options.reports.as_ref().map_or(0, ReportSchedule::remaining);
+    stats.reports_unused = answers.as_deref().map_or(0, |a| a.unused());
     stats.wall = started.elapsed();
     (stats, error)
 }
 
 fn apply_due(
     core: &mut EdgeCore,
+    rec: &mut RecordHook,
     pending: &mut Vec<(u64, Answer)>,
     until: Option<f64>,
     stats: &mut DriveStats,
@@ -149,14 +164,15 @@ fn apply_due(
             break;
         }
         let (_, answer) = pending.remove(0);
-        apply(core, answer, stats);
+        apply(core, rec, answer, stats);
     }
 }
 
-fn apply(core: &mut EdgeCore, answer: Answer, stats: &mut DriveStats) {
+fn apply(core: &mut EdgeCore, rec: &mut RecordHook, answer: Answer, stats: &mut DriveStats) {
     match answer {
         Answer::Report { at, report } => {
             let seq = report.keyframe_seq;
+            rec.report(&report, at);
             match core.on_report(*report, at) {
                 Ok(()) => stats.reports_applied += 1,
                 Err(e) => {
@@ -168,6 +184,7 @@ fn apply(core: &mut EdgeCore, answer: Answer, stats: &mut DriveStats) {
         Answer::Failed { at, reason } => {
             // The failure ends the query the core is waiting for.
             if let Some(seq) = core.query_in_flight() {
+                rec.keyframe_failed(seq, at, &reason);
                 core.on_keyframe_failed(seq, at, &reason);
             }
             stats.keyframes_failed += 1;

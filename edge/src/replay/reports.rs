@@ -6,8 +6,10 @@
 //! Matching rule: when the core sends keyframe `k`, the unused record whose
 //! `keyframe_seq` equals `k` answers it; if there is none, the unused record with the
 //! lowest `keyframe_seq` (file order for ties) does. A report takes effect at the
-//! keyframe's time plus the latency it records (the sum of its `latency_ms` stages); a
-//! recorded failure takes effect at the keyframe's time. The answer carries the
+//! keyframe's time plus the round trip its log line records (`round_trip_ms`, written by
+//! a replay that asked a cloud), else plus the latency it records (the sum of its
+//! `latency_ms` stages); a recorded failure takes effect at the keyframe's time plus its
+//! `round_trip_ms` (0 without). The answer carries the
 //! keyframe's seq, stamp and the replaying robot's id. With no record left, the
 //! keyframe fails ("no recorded report left").
 
@@ -28,6 +30,9 @@ struct LogLine {
     report: Option<HazardReport>,
     #[serde(default)]
     error: Option<String>,
+    /// Keyframe sent to answer received (ms), when the log's writer measured it.
+    #[serde(default)]
+    round_trip_ms: Option<f64>,
 }
 
 /// One recorded reasoning outcome.
@@ -42,6 +47,8 @@ pub enum Outcome {
 pub struct RecordedOutcome {
     pub keyframe_seq: u64,
     pub outcome: Outcome,
+    /// Seconds from keyframe to answer, when recorded (replaces the report's latency).
+    pub delay_s: Option<f64>,
 }
 
 /// What answers a keyframe, and when.
@@ -100,13 +107,19 @@ fn parse_line(text: &str) -> Result<RecordedOutcome, String> {
             (None, Some(error)) => Outcome::Failed(error),
             (None, None) => return Err("a log record with neither report nor error".into()),
         };
-        Ok(RecordedOutcome { keyframe_seq: line.keyframe_seq, outcome })
+        let delay_s = match line.round_trip_ms {
+            Some(ms) if ms.is_finite() && ms >= 0.0 => Some(ms / 1e3),
+            Some(ms) => return Err(format!("round_trip_ms {ms}: must be finite and >= 0")),
+            None => None,
+        };
+        Ok(RecordedOutcome { keyframe_seq: line.keyframe_seq, outcome, delay_s })
     } else {
         let report: HazardReport = serde_json::from_value(value).map_err(|e| e.to_string())?;
         report.validate().map_err(|e| e.to_string())?;
         Ok(RecordedOutcome {
             keyframe_seq: report.keyframe_seq,
             outcome: Outcome::Report(Box::new(report)),
+            delay_s: None,
         })
     }
 }
@@ -165,11 +178,14 @@ impl ReportSchedule {
             return Answer::Failed { at: now, reason: "no recorded report left".into() };
         };
         self.unused.remove(&key);
-        match &self.outcomes[key.1].outcome {
-            Outcome::Failed(reason) => Answer::Failed { at: now, reason: reason.clone() },
+        let recorded = &self.outcomes[key.1];
+        match &recorded.outcome {
+            Outcome::Failed(reason) => {
+                Answer::Failed { at: now + recorded.delay_s.unwrap_or(0.0), reason: reason.clone() }
+            }
             Outcome::Report(report) => {
                 let mut report = report.clone();
-                let at = now + recorded_latency_s(&report);
+                let at = now + recorded.delay_s.unwrap_or_else(|| recorded_latency_s(&report));
                 report.keyframe_seq = seq;
                 report.stamp = stamp;
                 report.robot_id = robot_id.to_owned();

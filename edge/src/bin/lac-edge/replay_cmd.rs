@@ -1,8 +1,13 @@
 //! `lac-edge replay`: runs the edge core offline over a recorded RGB-D run (a TUM RGB-D
-//! folder, a rosbag2 MCAP or a LaC recording) in time-stamp order, with hazards from recorded reports, and
-//! writes the final map layers, a bird's-eye PNG and a summary JSON into `--out`.
+//! folder, a rosbag2 MCAP or a LaC recording) in time-stamp order, with hazards from
+//! recorded reports, a running cloud or an OpenAI-compatible backend, and writes the final map layers, a bird's-eye PNG, a LaC recording
+//! of the replayed core (`replay.mcap`) and a summary JSON into `--out`.
 
+mod answer_source;
+mod cloud;
 mod inputs;
+mod live_answers;
+mod openai;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -12,19 +17,21 @@ use anyhow::{Context, bail};
 use clap::Args;
 use lac_edge::core::EdgeCore;
 use lac_edge::monotonic::MonotonicClock;
+use lac_edge::record::{Backpressure, RecordHook, RecorderConfig};
 use lac_edge::replay::driver::{DriveOptions, DriveStats, drive};
 use lac_edge::replay::outputs::summary::{HazardSummary, MapInfo, ReportCounts};
 use lac_edge::replay::outputs::{
     FrameTimings, ReplaySummary, hazard_regions, write_birdseye, write_layers,
 };
-use lac_edge::replay::reports::ReportSchedule;
 use lac_edge::replay::tum_frames::TUM_DEFAULT_INTRINSICS;
 use lac_edge::ros2::inbound::{AssemblerConfig, PoseSource};
 use lac_shared::Goal;
 
 use crate::run::config::{Overrides, RunConfig};
 use crate::run::segmenter;
+use answer_source::{AnswerChoice, AnswerSource};
 use inputs::InputKind;
+use openai::OpenAiOptions;
 
 #[derive(Debug, Clone, Args)]
 pub struct ReplayArgs {
@@ -42,8 +49,28 @@ pub struct ReplayArgs {
     pub rate: f64,
     /// Recorded hazard reports (JSON lines: the cloud's report log or bare reports)
     /// answering the keyframes the core sends.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["cloud", "base_url"])]
     pub reports: Option<PathBuf>,
+    /// Ask a running `lac-cloud` over zenoh (see `--connect`), as the live edge does.
+    #[arg(long, conflicts_with = "base_url")]
+    pub cloud: bool,
+    /// zenoh endpoint to connect to with `--cloud`, e.g. `tcp/10.0.0.2:7447` (repeatable;
+    /// replaces the configuration's `[zenoh] connect`).
+    #[arg(long, requires = "cloud")]
+    pub connect: Vec<String>,
+    /// Ask an OpenAI-compatible endpoint directly with the cloud's `openai` backend,
+    /// e.g. `http://localhost:8000/v1`.
+    #[arg(long)]
+    pub base_url: Option<String>,
+    /// `--base-url`: the model of both VLM stages (default: the cloud's defaults).
+    #[arg(long, requires = "base_url")]
+    pub model: Option<String>,
+    /// `--base-url`: environment variable holding the API key (none needed if unset).
+    #[arg(long, default_value = "OPENAI_API_KEY")]
+    pub api_key_env: String,
+    /// `--base-url`: limit for one VLM request, seconds.
+    #[arg(long, default_value_t = 60.0)]
+    pub vlm_timeout: f64,
     /// Segmenter backend(s), replacing the configuration's `segmenter`.
     #[arg(long)]
     pub segmenter: Option<String>,
@@ -87,7 +114,13 @@ pub struct ReplayArgs {
     /// TUM: pinhole intrinsics `fx,fy,cx,cy` (default the TUM ROS defaults 525,525,319.5,239.5).
     #[arg(long, value_delimiter = ',')]
     pub intrinsics: Option<Vec<f64>>,
+    /// Do not write `replay.mcap` (the LaC recording of the replayed core).
+    #[arg(long)]
+    pub no_mcap: bool,
 }
+
+/// The recording of the replayed core, in the output folder.
+pub const REPLAY_MCAP: &str = "replay.mcap";
 
 fn assembler_config(args: &ReplayArgs, robot_id: &str) -> anyhow::Result<AssemblerConfig> {
     let pose = match args.pose_source.as_str() {
@@ -130,7 +163,11 @@ fn load_config(args: &ReplayArgs) -> anyhow::Result<RunConfig> {
         Some(path) => RunConfig::load(path)?,
         None => RunConfig::default(),
     };
-    config.apply(Overrides { robot_id: args.robot_id.clone(), ..Overrides::default() })?;
+    config.apply(Overrides {
+        robot_id: args.robot_id.clone(),
+        connect: args.connect.clone(),
+        ..Overrides::default()
+    })?;
     if let Some(spec) = &args.segmenter {
         config.segmenter = spec.clone();
     }
@@ -158,12 +195,20 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         config.robot_id = recorded.robot_id.clone();
         config.edge = recorded;
     }
-    let reports = match &args.reports {
-        Some(path) => Some(ReportSchedule::load(path)?),
-        None => None,
-    };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let choice = match (&args.reports, args.cloud, &args.base_url) {
+        (Some(path), _, _) => AnswerChoice::Recorded(path),
+        (None, true, _) => AnswerChoice::Cloud,
+        (None, false, Some(url)) => AnswerChoice::OpenAi(OpenAiOptions {
+            base_url: url.clone(),
+            model: args.model.clone(),
+            api_key_env: args.api_key_env.clone(),
+            request_timeout_s: args.vlm_timeout,
+        }),
+        (None, false, None) => AnswerChoice::None,
+    };
+    let mut answers = AnswerSource::open(choice, &config, &args.out)?;
     let backend = segmenter::build(&config.segmenter, &config.onnx_grounded, &config.text_signs)?;
     let mut core =
         EdgeCore::with_clock(config.core_config(), backend, Arc::new(MonotonicClock::new()))
@@ -171,10 +216,16 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     if let Some(snapshot) = lac.as_ref().and_then(|r| r.setup().initial_map.clone()) {
         core.restore_snapshot(snapshot).context("the recording's initial map")?;
     }
+    // Virtual time: the replay waits for the recorder rather than drop core inputs.
+    let mcap_path = (!args.no_mcap).then(|| args.out.join(REPLAY_MCAP));
+    let recorder = RecorderConfig { backpressure: Backpressure::Block, ..Default::default() };
+    let mut rec = RecordHook::start(mcap_path.as_deref(), &core, recorder)
+        .context("starting the replay's recording")?;
     let options = DriveOptions {
         rate: args.rate,
-        reports: reports.clone(),
+        answers: answers.answers(),
         goal: config.goal.map(Goal::from),
+        record: Some(&mut rec),
     };
     let robot_id = config.robot_id.clone();
     let (stats, error, reader) = match kind {
@@ -210,7 +261,18 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
             (stats, error, rosbag2_counters(&bag.stats()))
         }
     };
-    let summary = write_outputs(&args, &config, kind, &core, &stats, reader, reports.as_ref())?;
+    let mut written = Vec::new();
+    if let Some(recorded) = rec
+        .finish(&core, stats.last_t.unwrap_or(0.0))
+        .context("finishing the replay's recording")?
+    {
+        tracing::info!(path = %recorded.path.display(), messages = ?recorded.messages,
+            "replay recorded");
+        written.push(recorded.path);
+    }
+    written.extend(answers.log_path());
+    let replayed = Replayed { stats: &stats, reader, answers: &answers, written };
+    let summary = write_outputs(&args, &config, kind, &core, replayed)?;
     println!(
         "replayed {} frames ({} processed) in {:.2} s: {:.1} frames/s; {} hazard label(s); outputs in {}",
         summary.frames_read,
@@ -256,16 +318,25 @@ fn relative(out: &Path, path: &Path) -> String {
     path.strip_prefix(out).unwrap_or(path).display().to_string()
 }
 
+/// What the replay produced besides the core's state.
+struct Replayed<'a> {
+    stats: &'a DriveStats,
+    /// The reader's counters.
+    reader: BTreeMap<String, u64>,
+    answers: &'a AnswerSource,
+    /// Files already written (the recording, the report log).
+    written: Vec<PathBuf>,
+}
+
 fn write_outputs(
     args: &ReplayArgs,
     config: &RunConfig,
     kind: InputKind,
     core: &EdgeCore,
-    stats: &DriveStats,
-    reader: BTreeMap<String, u64>,
-    reports: Option<&ReportSchedule>,
+    replayed: Replayed<'_>,
 ) -> anyhow::Result<ReplaySummary> {
-    let mut outputs = Vec::new();
+    let Replayed { stats, reader, answers, written } = replayed;
+    let mut outputs: Vec<String> = written.iter().map(|p| relative(&args.out, p)).collect();
     let mut hazards = Vec::new();
     let mut map_info = None;
     if let Some(map) = core.map() {
@@ -314,7 +385,8 @@ fn write_outputs(
         frame_timings: FrameTimings::from_samples(&stats.frame_ms),
         hazards,
         reports: ReportCounts {
-            recorded: reports.map_or(0, ReportSchedule::len),
+            source: answers.name().into(),
+            recorded: answers.recorded(),
             applied: stats.reports_applied,
             failed: stats.keyframes_failed,
             pending_at_end: stats.pending_at_end,

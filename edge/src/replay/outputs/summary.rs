@@ -60,6 +60,9 @@ impl From<&HazardRegion> for HazardSummary {
 /// Report replay counts.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct ReportCounts {
+    /// What answered keyframes: `reports` (a file), `cloud`, `openai`, or `recording`
+    /// (nothing but a LaC recording's own reports).
+    pub source: String,
     /// Outcomes in the report file.
     pub recorded: usize,
     /// Reports applied to the core.
