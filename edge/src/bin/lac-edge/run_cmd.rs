@@ -29,6 +29,11 @@ pub struct RunArgs {
     /// Map snapshot file (replaces `snapshot.path`).
     #[arg(long)]
     pub snapshot: Option<PathBuf>,
+    /// Record the run to this MCAP file (replaces `record.path`): every core input for
+    /// exact replay, the camera, transforms and the edge's outputs; finished on
+    /// SIGINT/SIGTERM.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
     /// Serve the local HTTP endpoint (`/healthz`, `/status`, `/hazards`, `/metrics`) on
     /// this address, e.g. `127.0.0.1:9090`, or `off` (replaces the `[http]` table).
     #[arg(long, env = "LAC_EDGE_HTTP", value_name = "LISTEN")]
@@ -59,6 +64,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         connect: args.connect,
         listen: args.listen,
         snapshot: args.snapshot,
+        record: args.record,
         http: args.http,
         ros2: Ros2Overrides {
             convention: args.ros2,

@@ -1,6 +1,6 @@
 //! The `lac-edge run` configuration file: the top-level `key_prefix` and `robot_id`, the
 //! edge core's `[edge]` section, and the zenoh session, wire limits, segmenter, goal,
-//! snapshot, publishing and HTTP tables. Unknown keys are rejected, renamed ones by name.
+//! snapshot, recording, publishing and HTTP tables. Unknown keys are rejected, renamed ones by name.
 
 use std::path::{Path, PathBuf};
 
@@ -11,7 +11,9 @@ use lac_edge::perceive::text_signs::SignReaderConfig;
 use lac_shared::{Goal, KeySpace, Limits, Renamed, RobotId, ZenohSettings};
 use serde::{Deserialize, Serialize};
 
-pub use super::config_sections::{GoalConfig, HttpConfig, PublishConfig, SnapshotConfig};
+pub use super::config_sections::{
+    GoalConfig, HttpConfig, PublishConfig, RecordConfig, SnapshotConfig,
+};
 use super::ros2::Ros2Config;
 use super::segmenter::{KNOWN_SEGMENTERS, is_known};
 
@@ -45,6 +47,8 @@ pub struct RunConfig {
     /// Size limits applied to every decoded payload.
     pub limits: Limits,
     pub snapshot: SnapshotConfig,
+    /// An MCAP recording of the run (`[record]`, off unless a path is given).
+    pub record: RecordConfig,
     pub publish: PublishConfig,
     pub http: HttpConfig,
     /// ROS 2 over zenoh (`[ros2]`, off by default).
@@ -65,6 +69,7 @@ impl Default for RunConfig {
             zenoh: ZenohSettings::default(),
             limits: Limits::default(),
             snapshot: SnapshotConfig::default(),
+            record: RecordConfig::default(),
             publish: PublishConfig::default(),
             http: HttpConfig::default(),
             ros2: Ros2Config::default(),
@@ -79,6 +84,8 @@ pub struct Overrides {
     pub connect: Vec<String>,
     pub listen: Vec<String>,
     pub snapshot: Option<PathBuf>,
+    /// `--record FILE.mcap` (replaces `record.path`).
+    pub record: Option<PathBuf>,
     /// `--http LISTEN` / `LAC_EDGE_HTTP`: `off`, or the address to serve HTTP on.
     pub http: Option<String>,
     /// `--ros2 off|rmw_zenoh|bridge`, `--ros2-domain-id`, `--ros2-namespace`, `--costmap-only`.
@@ -119,6 +126,9 @@ impl RunConfig {
         }
         if let Some(path) = overrides.snapshot {
             self.snapshot.path = Some(path);
+        }
+        if let Some(path) = overrides.record {
+            self.record.path = Some(path);
         }
         if let Some(http) = overrides.http {
             self.http.apply(&http)?;
@@ -161,6 +171,7 @@ impl RunConfig {
             bail!("`snapshot.path` is empty");
         }
         positive("http.unhealthy_after_s", self.http.unhealthy_after_s)?;
+        self.record.validate()?;
         self.ros2.validate()?;
         Ok(())
     }
@@ -240,6 +251,7 @@ mod tests {
             ("[snapshot]\npth = \"x\"", "pth"),
             ("[publish]\nstatus_hz = 2", "status_hz"),
             ("[http]\nport = 9090", "port"),
+            ("[record]\nfile = \"a.mcap\"", "file"),
             ("goal = { x = 1.0, y = 2.0, z = 0.0 }", "z"),
             (
                 "[edge.map.gaussian.sigma]\nmethod = \"fixed\"\nsigmas_m = [1, 2, 3]\nsigma = 1",
@@ -298,6 +310,9 @@ mod tests {
             unparsable("[http]\nenabled = true\nlisten = \"localhost\"").contains("http.listen")
         );
         assert!(bad("[http]\nunhealthy_after_s = 0").contains("http.unhealthy_after_s"));
+        assert!(bad("[record]\npath = \"\"").contains("record.path"));
+        assert!(bad("[record]\nmap_period_s = -1").contains("record.map_period_s"));
+        assert!(bad("[record]\nqueue_capacity = 0").contains("record.queue_capacity"));
     }
 
     #[test]
@@ -336,6 +351,23 @@ mod tests {
         assert!(!config.http.enabled);
         assert_eq!(RunConfig::default().http.listen, "127.0.0.1:9090".parse().unwrap());
         assert!(!RunConfig::default().http.enabled);
+    }
+
+    #[test]
+    fn the_record_table_parses_and_the_option_replaces_its_path() {
+        let mut config =
+            RunConfig::parse("[record]\npath = \"a.mcap\"\nmap_period_s = 0.5\nqueue_capacity = 8")
+                .unwrap();
+        config.validate().unwrap();
+        assert_eq!(config.record.path.as_deref(), Some(Path::new("a.mcap")));
+        let recorder = config.record.recorder_config();
+        assert_eq!((recorder.map_period_s, recorder.queue_capacity), (0.5, 8));
+        assert_eq!(recorder.backpressure, lac_edge::record::Backpressure::Drop);
+        config.apply(Overrides { record: Some("b.mcap".into()), ..Default::default() }).unwrap();
+        assert_eq!(config.record.path.as_deref(), Some(Path::new("b.mcap")));
+        assert_eq!(config.record.map_period_s, 0.5);
+        assert_eq!(RunConfig::default().record.path, None);
+        assert_eq!(RunConfig::default().record.map_period_s, 1.0);
     }
 
     #[test]

@@ -1,10 +1,12 @@
 //! The tables of the `lac-edge run` file beside the core's `[edge]`: the start goal,
-//! snapshots, publishing periods and the local HTTP endpoint. Unknown keys are rejected.
+//! snapshots, the MCAP recording, publishing periods and the local HTTP endpoint.
+//! Unknown keys are rejected.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use anyhow::anyhow;
+use lac_edge::record::{Backpressure, RecorderConfig};
 use lac_shared::Goal;
 use serde::{Deserialize, Serialize};
 
@@ -39,6 +41,58 @@ pub struct SnapshotConfig {
 impl Default for SnapshotConfig {
     fn default() -> Self {
         Self { path: None, interval_s: 30.0, restore: true }
+    }
+}
+
+/// An MCAP recording of the run (`[record]`, `--record FILE.mcap`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RecordConfig {
+    /// Recording file; none records nothing. An existing file is replaced.
+    pub path: Option<PathBuf>,
+    /// Map channels (cost map, layers, hazard markers, status) at most this often, in
+    /// robot seconds; 0 writes them with every frame.
+    pub map_period_s: f64,
+    /// Events the recorder's queue holds; beyond that they are dropped and counted
+    /// (`record_dropped`), so the frame loop never waits for the disk.
+    pub queue_capacity: usize,
+}
+
+impl Default for RecordConfig {
+    fn default() -> Self {
+        let recorder = RecorderConfig::default();
+        Self {
+            path: None,
+            map_period_s: recorder.map_period_s,
+            queue_capacity: recorder.queue_capacity,
+        }
+    }
+}
+
+impl RecordConfig {
+    /// The recorder's settings: these values, dropping when full (a real-time loop).
+    pub fn recorder_config(&self) -> RecorderConfig {
+        RecorderConfig {
+            queue_capacity: self.queue_capacity,
+            map_period_s: self.map_period_s,
+            backpressure: Backpressure::Drop,
+            ..RecorderConfig::default()
+        }
+    }
+
+    /// Checks the values; the error names the key.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        if self.path.as_ref().is_some_and(|p| p.as_os_str().is_empty()) {
+            return Err(anyhow!("`record.path` is empty"));
+        }
+        let period = self.map_period_s;
+        if !(period.is_finite() && period >= 0.0) {
+            return Err(anyhow!("`record.map_period_s`: {period} must be >= 0"));
+        }
+        if self.queue_capacity == 0 {
+            return Err(anyhow!("`record.queue_capacity` must be >= 1"));
+        }
+        Ok(())
     }
 }
 

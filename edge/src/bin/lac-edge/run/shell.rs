@@ -1,7 +1,8 @@
 //! The zenoh/tokio shell around the edge core: opens the session, declares the
 //! liveliness token, publishers and subscribers, starts the optional HTTP endpoint and
 //! the core loop on its own thread, and on SIGINT/SIGTERM stops the inputs, lets the loop
-//! write its final snapshot, then undeclares everything and closes the session.
+//! write its final snapshot and finish the recording, then undeclares everything and
+//! closes the session.
 
 use std::sync::Arc;
 use std::sync::mpsc;
@@ -13,6 +14,7 @@ use lac_edge::monotonic::MonotonicClock;
 use lac_edge::node::{
     EdgeNode, LatestSlot, NodeConfig, PayloadGate, Periods, RestoreOutcome, restore_stored,
 };
+use lac_edge::record::RecordHook;
 use lac_shared::process::{ShutdownSignals, open_session};
 use tracing::{error, info, warn};
 use zenoh::qos::{CongestionControl, Priority};
@@ -35,15 +37,13 @@ fn zerr(what: &'static str) -> impl Fn(zenoh::Error) -> anyhow::Error {
     move |e| anyhow!("{what}: {e}")
 }
 
-/// Builds the core on `clock`, restoring the map snapshot when configured and present.
+/// Builds the core on `clock`, restoring the map snapshot when configured and present
+/// (the configured goal is set on the node, so that a recording holds it).
 fn build_core(config: &RunConfig, clock: MonotonicClock) -> anyhow::Result<EdgeCore> {
     let segmenter = segmenter::build(&config.segmenter, &config.onnx_grounded, &config.text_signs)?;
     let mut core = EdgeCore::with_clock(config.core_config(), segmenter, Arc::new(clock))?;
     if let (Some(path), true) = (&config.snapshot.path, config.snapshot.restore) {
         restore_map(&mut core, path);
-    }
-    if let Some(goal) = config.goal {
-        core.set_goal(goal.into());
     }
     Ok(core)
 }
@@ -78,6 +78,13 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
     let keys = config.keys()?;
     let id = config.robot_id()?;
     let core = build_core(&config, clock)?;
+    // The recording starts from the core as built (its config and any restored map).
+    let record_path = config.record.path.as_deref();
+    let recording = RecordHook::start(record_path, &core, config.record.recorder_config())
+        .context("cannot start the recording")?;
+    if let Some(path) = record_path {
+        info!(path = %path.display(), "recording");
+    }
 
     let session = open_session(&config.zenoh).await?;
 
@@ -151,7 +158,11 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
         None
     };
     let ros2_counters = ros2_loop.as_ref().map(|(_, l)| l.counters.clone());
-    let node = EdgeNode::new(core, NodeConfig::new(config.limits.clone(), periods), started);
+    let mut node = EdgeNode::new(core, NodeConfig::new(config.limits.clone(), periods), started);
+    node.set_recording(recording);
+    if let Some(goal) = config.goal {
+        node.set_goal(goal.into());
+    }
     let node_loop = NodeLoop::new(NodeLoopParts {
         node,
         clock,
