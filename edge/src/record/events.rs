@@ -1,7 +1,9 @@
 //! What the frame loop hands the recorder's writer thread, and how the recorder is
 //! configured: the types both sides of the queue share.
 
-use lac_shared::EdgeStatus;
+use std::collections::BTreeMap;
+
+use lac_shared::{CostMapMsg, EdgeStatus, Pose2, VelocityCommand};
 use serde::{Deserialize, Serialize};
 
 use super::map_sample::MapSample;
@@ -59,6 +61,18 @@ pub struct RecordSetup {
     pub initial_map: Option<MapSnapshot>,
 }
 
+/// How a recording of the robot's side of a run is set up, when no edge core runs in the
+/// recording process (e.g. `lac-sim serve`): no edge config or initial map is attached, so
+/// a replay uses the configuration it is given.
+#[derive(Debug, Clone, Default)]
+pub struct RobotSideSetup {
+    pub robot_id: String,
+    /// Written to the `lac_recording` metadata as `recorded_by`.
+    pub recorded_by: String,
+    /// Further `lac_recording` metadata entries (e.g. scenario and route).
+    pub metadata: BTreeMap<String, String>,
+}
+
 /// An event for the writer thread.
 #[derive(Debug)]
 pub enum RecordEvent {
@@ -71,6 +85,14 @@ pub enum RecordEvent {
     Map(Box<MapSample>),
     /// The core's status.
     Status { t: f64, status: Box<EdgeStatus> },
+    /// A velocity command the robot received, at its receive time (`/cmd_vel`).
+    Command { t: f64, cmd: VelocityCommand },
+    /// A cost map the robot received from an edge, at its receive time (`/lac/costmap`).
+    ObservedCostmap { t: f64, map: Box<CostMapMsg> },
+    /// A planar pose in the map frame on `topic` (`geometry_msgs/PoseStamped`).
+    Pose { topic: &'static str, t: f64, pose: Pose2 },
+    /// JSON text on `topic` (`std_msgs/String`).
+    Json { topic: &'static str, t: f64, value: serde_json::Value },
 }
 
 impl RecordEvent {
@@ -81,6 +103,10 @@ impl RecordEvent {
             Self::Output { .. } => "output",
             Self::Map(_) => "map",
             Self::Status { .. } => "status",
+            Self::Command { .. } => "command",
+            Self::ObservedCostmap { .. } => "observed_costmap",
+            Self::Pose { .. } => "pose",
+            Self::Json { .. } => "json",
         }
     }
 }

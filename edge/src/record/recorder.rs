@@ -8,11 +8,11 @@ use std::sync::mpsc::{self, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
-use lac_shared::EdgeStatus;
+use lac_shared::{CostMapMsg, EdgeStatus, Pose2, VelocityCommand};
 use serde::Serialize;
 
 use super::error::RecordError;
-use super::events::{Backpressure, RecordEvent, RecordSetup, RecorderConfig};
+use super::events::{Backpressure, RecordEvent, RecordSetup, RecorderConfig, RobotSideSetup};
 use super::map_sample::MapSample;
 use super::writer::{RecordWriter, WriterCounts};
 use crate::core::FrameOutput;
@@ -59,6 +59,26 @@ impl Recorder {
     ) -> Result<Self, RecordError> {
         let path = path.as_ref().to_path_buf();
         let writer = RecordWriter::create(&path, &setup, &config)?;
+        Self::start(path, writer, config)
+    }
+
+    /// Creates `path` for a recording of the robot's side of a run (no edge core here:
+    /// no config or initial map attached) and starts the writer thread.
+    pub fn create_robot_side(
+        path: impl AsRef<Path>,
+        setup: RobotSideSetup,
+        config: RecorderConfig,
+    ) -> Result<Self, RecordError> {
+        let path = path.as_ref().to_path_buf();
+        let writer = RecordWriter::create_robot_side(&path, &setup, &config)?;
+        Self::start(path, writer, config)
+    }
+
+    fn start(
+        path: PathBuf,
+        writer: RecordWriter,
+        config: RecorderConfig,
+    ) -> Result<Self, RecordError> {
         let (tx, rx) = mpsc::sync_channel::<RecordEvent>(config.queue_capacity.max(1));
         let dropped = Arc::new(Mutex::new(BTreeMap::new()));
         let writer_dropped = Arc::clone(&dropped);
@@ -106,6 +126,31 @@ impl Recorder {
     /// What `on_frame` returned at `t`.
     pub fn output(&mut self, t: f64, output: FrameOutput) {
         self.send(RecordEvent::Output { t, output: Box::new(output) });
+    }
+
+    /// A velocity command the robot received at `t`.
+    pub fn command(&mut self, t: f64, cmd: VelocityCommand) {
+        self.send(RecordEvent::Command { t, cmd });
+    }
+
+    /// A cost map the robot received from an edge at `t`.
+    pub fn observed_costmap(&mut self, t: f64, map: CostMapMsg) {
+        self.send(RecordEvent::ObservedCostmap { t, map: Box::new(map) });
+    }
+
+    /// A planar pose on `topic` at `t`.
+    pub fn pose(&mut self, topic: &'static str, t: f64, pose: Pose2) {
+        self.send(RecordEvent::Pose { topic, t, pose });
+    }
+
+    /// JSON text on `topic` at `t`.
+    pub fn json(&mut self, topic: &'static str, t: f64, value: serde_json::Value) {
+        self.send(RecordEvent::Json { topic, t, value });
+    }
+
+    /// Events dropped so far because the queue was full, by kind.
+    pub fn dropped(&self) -> BTreeMap<String, u64> {
+        self.dropped.lock().map(|d| d.clone()).unwrap_or_default()
     }
 
     /// Whether the map channels are due at `t`.

@@ -1,6 +1,7 @@
 //! What the recorder writes, as ROS 2 messages: the frame's colour (JPEG), depth (32FC1),
 //! camera info and transforms, the map layers as OccupancyGrids, hazard regions as
-//! markers, the path, the velocity command and JSON text for reports and status.
+//! markers, the path, the velocity command, planar poses and JSON text for reports and
+//! status.
 
 use lac_shared::ros2::msgs::builtin_interfaces::{Duration, Time};
 use lac_shared::ros2::msgs::geometry_msgs::{
@@ -11,7 +12,7 @@ use lac_shared::ros2::msgs::sensor_msgs::{CameraInfo, CompressedImage, Image};
 use lac_shared::ros2::msgs::std_msgs::{ColorRGBA, Header};
 use lac_shared::ros2::msgs::tf2_msgs::TFMessage;
 use lac_shared::ros2::msgs::visualization_msgs::{Marker, MarkerArray};
-use lac_shared::{DepthData, Pose3, RgbdFrame, VelocityCommand};
+use lac_shared::{DepthData, Pose2, Pose3, RgbdFrame, VelocityCommand};
 
 use super::map_sample::MapSample;
 use crate::map::export::occupancy_value;
@@ -108,6 +109,18 @@ pub fn twist(cmd: &VelocityCommand) -> Twist {
     Twist {
         linear: Vector3 { x: cmd.linear_x, y: cmd.linear_y, z: 0.0 },
         angular: Vector3 { x: 0.0, y: 0.0, z: cmd.angular_z },
+    }
+}
+
+/// A planar pose at robot time `t` in the map frame (e.g. `/sim/ground_truth`).
+pub fn planar_pose(t: f64, pose: &Pose2) -> PoseStamped {
+    let (s, c) = (pose.yaw / 2.0).sin_cos();
+    PoseStamped {
+        header: header(t, MAP_FRAME),
+        pose: Pose {
+            position: Point { x: pose.x, y: pose.y, z: 0.0 },
+            orientation: Quaternion { x: 0.0, y: 0.0, z: s, w: c },
+        },
     }
 }
 

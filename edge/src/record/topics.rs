@@ -1,5 +1,6 @@
 //! The recording's channel names: the ROS 2 camera topics of the ROS 2 issue's defaults,
-//! the standard `/tf`, `/tf_static`, `/cmd_vel`, and LaC's outputs under `/lac/`.
+//! the standard `/tf`, `/tf_static`, `/cmd_vel`, LaC's outputs under `/lac/` and the
+//! simulator's ground truth under `/sim/`.
 
 pub const COLOR: &str = "/camera/color/image_raw/compressed";
 pub const DEPTH: &str = "/camera/aligned_depth_to_color/image_raw";
@@ -17,6 +18,12 @@ pub const KEYFRAME: &str = "/lac/keyframe/compressed";
 pub const HAZARD_REPORTS: &str = "/lac/hazard_reports";
 pub const STATUS: &str = "/lac/status";
 pub const EDGE_INPUT: &str = "/lac/edge_input";
+/// The edge's active-hazards message as the robot received it (JSON text).
+pub const ACTIVE_HAZARDS: &str = "/lac/active_hazards";
+/// The simulator's true robot pose.
+pub const SIM_GROUND_TRUTH: &str = "/sim/ground_truth";
+/// The simulator's run events (collisions, hazard zones, scenario events, the end), JSON.
+pub const SIM_EVENTS: &str = "/sim/events";
 
 /// Name of the metadata record that opens every LaC recording (right after the header).
 pub const RECORDING_METADATA: &str = "lac_recording";

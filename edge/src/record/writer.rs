@@ -21,7 +21,7 @@ use serde_json::json;
 use tracing::warn;
 
 use super::error::RecordError;
-use super::events::{RecordEvent, RecordSetup, RecorderConfig};
+use super::events::{RecordEvent, RecordSetup, RecorderConfig, RobotSideSetup};
 use super::input_codec::{
     EDGE_INPUT_FORMAT_VERSION, EDGE_INPUT_MESSAGE_ENCODING, EDGE_INPUT_SCHEMA_ENCODING,
     EDGE_INPUT_SCHEMA_NAME, EDGE_INPUT_SCHEMA_TEXT, RecordedInput, encode_input,
@@ -32,12 +32,23 @@ use super::topics;
 use crate::core::PlanState;
 use crate::core::convert::keyframe_jpeg;
 use crate::core::replay_input::ReplayInput;
+use crate::map::MapSnapshot;
+use crate::ros2::outbound::occupancy_grid;
 
 /// What the writer wrote.
 #[derive(Debug, Clone, Default)]
 pub struct WriterCounts {
     pub messages: BTreeMap<String, u64>,
     pub encode_errors: u64,
+}
+
+/// What opens a recording: the `lac_recording` metadata and the set-up attachments.
+struct Opening<'a> {
+    robot_id: &'a str,
+    /// Extra `lac_recording` entries (the fixed ones win on a clash).
+    metadata: &'a BTreeMap<String, String>,
+    config_json: Option<Vec<u8>>,
+    initial_map: Option<&'a MapSnapshot>,
 }
 
 /// The file side of a recording, owned by the writer thread.
@@ -64,6 +75,40 @@ impl RecordWriter {
         setup: &RecordSetup,
         config: &RecorderConfig,
     ) -> Result<Self, RecordError> {
+        let config_json = serde_json::to_vec_pretty(&setup.config)
+            .map_err(|e| RecordError::Setup { what: "edge config", reason: e.to_string() })?;
+        let opening = Opening {
+            robot_id: &setup.config.robot_id,
+            metadata: &BTreeMap::new(),
+            config_json: Some(config_json),
+            initial_map: setup.initial_map.as_ref(),
+        };
+        Self::open(path, opening, config)
+    }
+
+    /// Creates the file of a robot-side recording: the `lac_recording` metadata (with the
+    /// set-up's entries) and no attachments.
+    pub fn create_robot_side(
+        path: &Path,
+        setup: &RobotSideSetup,
+        config: &RecorderConfig,
+    ) -> Result<Self, RecordError> {
+        let mut metadata = setup.metadata.clone();
+        metadata.insert("recorded_by".to_owned(), setup.recorded_by.clone());
+        let opening = Opening {
+            robot_id: &setup.robot_id,
+            metadata: &metadata,
+            config_json: None,
+            initial_map: None,
+        };
+        Self::open(path, opening, config)
+    }
+
+    fn open(
+        path: &Path,
+        opening: Opening<'_>,
+        config: &RecorderConfig,
+    ) -> Result<Self, RecordError> {
         let create = |source| RecordError::Create { path: path.to_path_buf(), source };
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(create)?;
@@ -78,26 +123,27 @@ impl RecordWriter {
             .chunk_size(Some(config.chunk_size))
             .create(BufWriter::new(file))
             .map_err(mcap_err)?;
-        let metadata = BTreeMap::from([
+        let mut metadata = opening.metadata.clone();
+        metadata.extend([
             ("format".to_owned(), "lac-recording".to_owned()),
             ("edge_input_topic".to_owned(), topics::EDGE_INPUT.to_owned()),
             ("edge_input_format_version".to_owned(), EDGE_INPUT_FORMAT_VERSION.to_string()),
-            ("robot_id".to_owned(), setup.config.robot_id.clone()),
+            ("robot_id".to_owned(), opening.robot_id.to_owned()),
             ("lac_edge_version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
         ]);
         mcap.write_metadata(&Metadata { name: topics::RECORDING_METADATA.to_owned(), metadata })
             .map_err(mcap_err)?;
-        let config_json = serde_json::to_vec_pretty(&setup.config)
-            .map_err(|e| RecordError::Setup { what: "edge config", reason: e.to_string() })?;
-        mcap.attach(&Attachment {
-            log_time: 0,
-            create_time: 0,
-            name: topics::CONFIG_ATTACHMENT.to_owned(),
-            media_type: "application/json".to_owned(),
-            data: Cow::Owned(config_json),
-        })
-        .map_err(mcap_err)?;
-        if let Some(map) = &setup.initial_map {
+        if let Some(config_json) = opening.config_json {
+            mcap.attach(&Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: topics::CONFIG_ATTACHMENT.to_owned(),
+                media_type: "application/json".to_owned(),
+                data: Cow::Owned(config_json),
+            })
+            .map_err(mcap_err)?;
+        }
+        if let Some(map) = opening.initial_map {
             mcap.attach(&Attachment {
                 log_time: 0,
                 create_time: 0,
@@ -286,6 +332,12 @@ impl RecordWriter {
                     Ok(())
                 }
             },
+            RecordEvent::Command { t, cmd } => self.ros(topics::CMD_VEL, t, &ros::twist(&cmd)),
+            RecordEvent::ObservedCostmap { t, map } => {
+                self.ros(topics::COSTMAP, t, &occupancy_grid(&map, ros::MAP_FRAME))
+            }
+            RecordEvent::Pose { topic, t, pose } => self.ros(topic, t, &ros::planar_pose(t, &pose)),
+            RecordEvent::Json { topic, t, value } => self.json_text(topic, t, value),
         }
     }
 
