@@ -6,10 +6,10 @@
 use std::f64::consts::SQRT_2;
 
 use lac_edge::core::{EdgeConfig, EdgeCore, PlanState};
-use lac_edge::map::obstacle::{PRIOR_FREE, PRIOR_OCCUPIED};
-use lac_edge::map::{CostMapEngine, GridGeometry, PriorMap};
+use lac_edge::map::obstacle::{PRIOR_FREE, PRIOR_OCCUPIED, PRIOR_UNKNOWN};
+use lac_edge::map::{CostMapEngine, GridGeometry, InflationConfig, PriorMap};
 use lac_edge::perceive::LabelImageSegmenter;
-use lac_edge::plan::global::{CoarseGrid, search_route};
+use lac_edge::plan::global::{CoarseGrid, PriorCost, search_route};
 use lac_edge::plan::{CornerRule, CostGraph, PlannerConfig};
 use lac_shared::{Goal, Pose3};
 use proptest::prelude::*;
@@ -257,6 +257,122 @@ fn a_window_with_no_known_cell_leaves_the_grid_unknown() {
     // A planning grid of the wrong length is ignored.
     grid.absorb(&window, &[0.7; 10], |_| true);
     assert!(grid.costs().iter().all(|c| c.is_nan()));
+}
+
+// ------------------------------------------------------------------- prior seeding
+
+/// The inflated planning cost of every prior cell by brute force: the distance from its
+/// centre to the nearest occupied cell's centre, through Nav2's inflation formula.
+fn brute_force_prior_cost(prior: &PriorMap, inflation: &InflationConfig) -> Vec<f32> {
+    let (w, h, r) = (prior.width, prior.height, prior.resolution);
+    let occupied: Vec<(usize, usize)> =
+        (0..w * h).filter(|&i| prior.cells[i] == PRIOR_OCCUPIED).map(|i| (i % w, i / w)).collect();
+    (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            let d = occupied
+                .iter()
+                .map(|&(ox, oy)| (x.abs_diff(ox) as f64).hypot(y.abs_diff(oy) as f64) * r)
+                .fold(f64::INFINITY, f64::min);
+            if d <= inflation.inscribed_radius_m + 1e-9 {
+                1.0
+            } else if d <= inflation.inflation_radius_m + 1e-9 {
+                (0.99 * (-inflation.cost_scaling_factor * (d - inflation.inscribed_radius_m)).exp())
+                    as f32
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+fn prior_case() -> impl Strategy<Value = (PriorMap, f64, (f64, f64))> {
+    (4usize..=30, 4usize..=30, 2usize..=4, -1.0f64..1.0, -1.0f64..1.0).prop_flat_map(
+        |(w, h, ratio, ox, oy)| {
+            let state = prop_oneof![
+                6 => Just(PRIOR_FREE),
+                2 => Just(PRIOR_OCCUPIED),
+                1 => Just(PRIOR_UNKNOWN),
+            ];
+            (
+                prop::collection::vec(state, w * h).prop_map(move |cells| PriorMap {
+                    width: w,
+                    height: h,
+                    resolution: 0.05,
+                    origin: [ox, oy, 0.0],
+                    cells,
+                }),
+                Just(0.05 * ratio as f64),
+                (-1.0f64..1.0, -1.0f64..1.0),
+            )
+        },
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// A prior pooled into an empty coarse grid gives each coarse cell the max, over the
+    /// prior cells whose centres it holds, of the inflated cost computed here by brute
+    /// force; unknown when the prior knows none of them.
+    #[test]
+    fn seeding_from_a_prior_pools_its_inflated_cost((prior, resolution, centre) in prior_case()) {
+        let inflation = InflationConfig::default();
+        let mut grid = CoarseGrid::new(12, resolution, centre.0, centre.1);
+        let g = *grid.geometry();
+        let seed = PriorCost::of(&prior, &g, &inflation);
+        if let Some(seed) = &seed {
+            grid.seed(&seed.geometry, &seed.cost, |i| seed.known[i]);
+        }
+        let fine = brute_force_prior_cost(&prior, &inflation);
+        let mut expected = vec![f32::NAN; g.len()];
+        let mut seen = vec![false; g.len()];
+        for y in 0..prior.height {
+            for x in 0..prior.width {
+                let px = prior.origin[0] + (x as f64 + 0.5) * prior.resolution;
+                let py = prior.origin[1] + (y as f64 + 0.5) * prior.resolution;
+                let Some((cx, cy)) = g.world_to_cell(px, py) else { continue };
+                let i = y * prior.width + x;
+                let c = g.index(cx, cy);
+                let known = prior.cells[i] != PRIOR_UNKNOWN;
+                expected[c] = if expected[c].is_nan() { fine[i] } else { expected[c].max(fine[i]) };
+                seen[c] |= known;
+            }
+        }
+        for c in 0..g.len() {
+            let got = grid.costs()[c];
+            if !seen[c] {
+                prop_assert!(got.is_nan(), "cell {c}: {got}, expected unknown");
+            } else {
+                prop_assert!((got - expected[c]).abs() < 1e-5, "cell {c}: {got} vs {}", expected[c]);
+            }
+        }
+    }
+}
+
+#[test]
+fn cells_the_window_has_shown_keep_their_value_when_a_prior_is_pooled() {
+    let window = GridGeometry::new(8, 8, 0.05, 0.0, 0.0);
+    let mut grid = CoarseGrid::new(4, 0.2, 0.4, 0.4);
+    grid.absorb(&window, &[0.25; 64], |_| true);
+    let before = grid.costs().to_vec();
+    // A prior that is wall everywhere over the same square.
+    let prior = PriorMap {
+        width: 16,
+        height: 16,
+        resolution: 0.05,
+        origin: [0.0, 0.0, 0.0],
+        cells: vec![PRIOR_OCCUPIED; 256],
+    };
+    let seed = PriorCost::of(&prior, grid.geometry(), &InflationConfig::default()).unwrap();
+    grid.seed(&seed.geometry, &seed.cost, |i| seed.known[i]);
+    for (c, (&after, &was)) in grid.costs().iter().zip(&before).enumerate() {
+        if was.is_nan() {
+            assert_eq!(after, 1.0, "cell {c} was unknown and is wall in the prior");
+        } else {
+            assert_eq!(after, was, "cell {c} was shown by the window");
+        }
+    }
 }
 
 // ------------------------------------------------------------------- core in a corridor

@@ -407,6 +407,9 @@ impl EdgeCore {
         let t1 = clock.now();
         map.integrate_frame(&depth_frame(frame), masks.as_ref())?;
         if let Some(global) = self.global.as_mut() {
+            if let Some(prior) = map.prior() {
+                global.seed_prior(map.geometry(), prior, &map.config().inflation);
+            }
             global.absorb(map.geometry(), map.planning_cost(), |i| map.known(i));
         }
         let t_map = since(t1);

@@ -196,6 +196,11 @@ impl CostMapEngine {
         &self.planning
     }
 
+    /// The static prior map the window samples, when it has one.
+    pub fn prior(&self) -> Option<&PriorMap> {
+        self.prior.as_ref()
+    }
+
     /// Whether a cell's state is known (observed, prior, or carrying cost).
     pub fn known(&self, i: usize) -> bool {
         self.obstacle.known(i) || self.fused[i] > 0.0

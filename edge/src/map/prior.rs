@@ -1,11 +1,14 @@
 //! Static prior maps in the ROS map_server format (a YAML file naming a PGM or PNG
 //! image, resolution, origin, thresholds and mode), sampled into the rolling window.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
 use super::error::MapError;
+use super::export::write_map_server;
+use super::grid::GridGeometry;
 use super::obstacle::{PRIOR_FREE, PRIOR_OCCUPIED, PRIOR_UNKNOWN};
 
 /// Largest accepted prior image side in pixels.
@@ -96,6 +99,28 @@ impl PriorMap {
             })?;
         }
         Ok(Self { width: w, height: h, resolution: meta.resolution, origin: meta.origin, cells })
+    }
+
+    /// Writes the prior as `{stem}.pgm` + `{stem}.yaml` in map_server form (occupied
+    /// black, free white, unknown grey), which [`load`](Self::load) reads back to the same
+    /// cells; returns the YAML path. The origin's yaw is kept.
+    pub fn write_map_server(&self, stem: impl AsRef<Path>) -> Result<PathBuf, MapError> {
+        let geometry = GridGeometry::new(
+            self.width,
+            self.height,
+            self.resolution,
+            self.origin[0],
+            self.origin[1],
+        );
+        let cost: Vec<f32> =
+            self.cells.iter().map(|&c| if c == PRIOR_OCCUPIED { 1.0 } else { 0.0 }).collect();
+        let mut extra = BTreeMap::new();
+        if self.origin[2] != 0.0 {
+            let origin =
+                serde_yaml::to_value(self.origin).map_err(|e| MapError::file(stem.as_ref(), e))?;
+            extra.insert("origin".to_string(), origin);
+        }
+        write_map_server(stem, &cost, |i| self.cells[i] != PRIOR_UNKNOWN, &geometry, &extra)
     }
 
     /// Prior state at a world point (nearest cell); unknown outside the map.

@@ -211,6 +211,22 @@ pub fn run_once(
     edge.map.obstacle.online = spec.method.senses_obstacles();
     edge.keyframe.enabled = spec.method.uses_reasoner();
     spec.method.configure_map(&mut edge.map);
+    // A scenario with a floor plan gives it to the edge as a map_server prior, loaded
+    // through `[map.obstacle] prior_map_yaml` (E2Map plans on its own prebuilt map).
+    let _floor_plan = match &scenario.floor_plan {
+        Some(plan) if spec.method != Method::E2Map => {
+            let files = FloorPlanFiles::new();
+            let yaml = plan.write(
+                &scenario.world,
+                edge.map.resolution,
+                scenario.robot.height,
+                &files.stem,
+            )?;
+            edge.map.obstacle.prior_map_yaml = Some(yaml.display().to_string());
+            Some(files)
+        }
+        _ => None,
+    };
     let start = route.start.position();
     let mut core = EdgeCore::new(edge.clone(), Box::new(LabelImageSegmenter::new()))?;
     let mut map = if spec.method == Method::E2Map {
@@ -431,6 +447,29 @@ pub fn run_once(
         strip,
         final_map: core.map().map(MapLayers::of),
     })
+}
+
+/// One run's floor-plan files (`{stem}.pgm`, `{stem}.yaml` in the temporary folder),
+/// removed when the run ends.
+struct FloorPlanFiles {
+    stem: std::path::PathBuf,
+}
+
+impl FloorPlanFiles {
+    fn new() -> Self {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let name = format!("lac-sim-floor-plan-{}-{n}", std::process::id());
+        Self { stem: std::env::temp_dir().join(name) }
+    }
+}
+
+impl Drop for FloorPlanFiles {
+    fn drop(&mut self) {
+        for ext in ["pgm", "yaml"] {
+            let _ = std::fs::remove_file(self.stem.with_extension(ext));
+        }
+    }
 }
 
 fn strip_frame(frame: &lac_shared::RgbdFrame, core: &EdgeCore, t: f64) -> StripFrame {

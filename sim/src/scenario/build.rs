@@ -5,7 +5,7 @@ use super::file::{
     ActionFile, EventFile, HazardZoneFile, ObjectFile, RouteFile, ScenarioFile, ShapeFile,
     SignFile, TriggerFile, WallFile,
 };
-use super::{DEFAULT_WARNING_MIN_PIXELS, HazardZone, Route, Scenario, ScenarioError};
+use super::{DEFAULT_WARNING_MIN_PIXELS, FloorPlan, HazardZone, Route, Scenario, ScenarioError};
 use crate::font;
 use crate::geom::{Pose2, Vec2};
 use crate::world::events::{Action, Event, EventQueue, ObjectChanges, ScheduledAction, Trigger};
@@ -166,6 +166,12 @@ pub fn build(file: ScenarioFile, origin: &str) -> Result<Scenario, ScenarioError
         hazard_zones.push(zone);
     }
 
+    // The floor plan shows the walls no event moves, shows, hides or changes.
+    let floor_plan = file.prior_map.as_ref().filter(|p| p.walls).map(|_| {
+        let acted_on: Vec<usize> =
+            events.iter().flat_map(|e| e.actions.iter().map(|a| a.action.object())).collect();
+        FloorPlan { walls: (0..wall_count).filter(|i| !acted_on.contains(i)).collect() }
+    });
     let world = World::new(objects, EventQueue::new(events), appearance, bounds);
     Ok(Scenario {
         name: file.name,
@@ -174,6 +180,7 @@ pub fn build(file: ScenarioFile, origin: &str) -> Result<Scenario, ScenarioError
         routes,
         robot,
         hazard_zones,
+        floor_plan,
     })
 }
 

@@ -24,6 +24,16 @@ pub struct ScenarioFile {
     pub routes: Vec<RouteFile>,
     #[serde(default)]
     pub hazard_zones: Vec<HazardZoneFile>,
+    /// `[prior_map]`: the floor plan the edge is given before the run.
+    pub prior_map: Option<PriorMapFile>,
+}
+
+/// `[prior_map]`: `walls = true` gives the edge a floor plan of the static walls.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PriorMapFile {
+    #[serde(default)]
+    pub walls: bool,
 }
 
 #[derive(Debug, Default, Deserialize)]

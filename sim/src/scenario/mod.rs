@@ -4,9 +4,11 @@
 
 mod build;
 pub mod file;
+mod floor_plan;
 mod zone;
 
 pub use build::{MAX_OBJECTS, MAX_POLYGON_VERTICES, MAX_SIGN_CHARS};
+pub use floor_plan::FloorPlan;
 pub use zone::{DEFAULT_WARNING_MIN_PIXELS, HazardZone};
 
 use crate::geom::{PlanarPose, Pose2, Vec2};
@@ -98,6 +100,8 @@ pub struct Scenario {
     pub robot: RobotConfig,
     /// Regions a run must keep out of (after their warning is seen).
     pub hazard_zones: Vec<HazardZone>,
+    /// The floor plan the edge is given (`[prior_map] walls = true`), if any.
+    pub floor_plan: Option<FloorPlan>,
 }
 
 impl Scenario {

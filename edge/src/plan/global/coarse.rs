@@ -58,52 +58,8 @@ impl CoarseGrid {
         planning: &[f32],
         known: impl Fn(usize) -> bool,
     ) {
-        if planning.len() != window.len() || window.is_empty() {
-            return;
-        }
+        let Some(span) = self.pool(window, planning, known) else { return };
         let g = self.geometry;
-        let coarse_of = |centre: f64, origin: f64, cells: usize| {
-            let f = ((centre - origin) / g.resolution).floor();
-            (f >= 0.0 && f < cells as f64).then_some(f as usize)
-        };
-        self.columns.clear();
-        self.columns.extend(
-            (0..window.width).map(|x| coarse_of(window.cell_center(x, 0).0, g.origin_x, g.width)),
-        );
-        let rows: Vec<Option<usize>> = (0..window.height)
-            .map(|y| coarse_of(window.cell_center(0, y).1, g.origin_y, g.height))
-            .collect();
-        let span = |v: &[Option<usize>]| {
-            let mut it = v.iter().flatten();
-            let first = it.next().copied()?;
-            Some(it.fold((first, first), |(lo, hi), &c| (lo.min(c), hi.max(c))))
-        };
-        let (Some((cx0, cx1)), Some((cy0, cy1))) = (span(&self.columns), span(&rows)) else {
-            return;
-        };
-        let tw = cx1 - cx0 + 1;
-        let touched = tw * (cy1 - cy0 + 1);
-        self.pooled.clear();
-        self.pooled.resize(touched, 0.0);
-        self.seen.clear();
-        self.seen.resize(touched, false);
-        for (y, row) in rows.iter().enumerate() {
-            let Some(cy) = row else { continue };
-            let base = (cy - cy0) * tw;
-            let fine_row = y * window.width;
-            for (x, column) in self.columns.iter().enumerate() {
-                let Some(cx) = column else { continue };
-                let t = base + (cx - cx0);
-                let i = fine_row + x;
-                let c = planning[i];
-                if c > self.pooled[t] {
-                    self.pooled[t] = c;
-                }
-                if !self.seen[t] && known(i) {
-                    self.seen[t] = true;
-                }
-            }
-        }
         // A coarse cell is covered whole when its square lies inside the window's.
         let eps = 1e-9 * g.resolution.max(window.resolution);
         let wx1 = window.origin_x + window.width as f64 * window.resolution;
@@ -112,10 +68,10 @@ impl CoarseGrid {
             let lo = origin + c as f64 * g.resolution;
             lo >= w0 - eps && lo + g.resolution <= w1 + eps
         };
-        for cy in cy0..=cy1 {
+        for cy in span.y0..=span.y1 {
             let whole_y = whole(cy, g.origin_y, window.origin_y, wy1);
-            for cx in cx0..=cx1 {
-                let t = (cy - cy0) * tw + (cx - cx0);
+            for cx in span.x0..=span.x1 {
+                let t = span.touched(cx, cy);
                 if !self.seen[t] {
                     continue;
                 }
@@ -129,5 +85,99 @@ impl CoarseGrid {
                 };
             }
         }
+    }
+
+    /// Fills the cells still unknown from another grid's costs (a prior map's planning
+    /// cost), pooled as [`absorb`](Self::absorb) pools a window; cells already known keep
+    /// their value, so what the window has shown wins over the prior.
+    pub fn seed(&mut self, source: &GridGeometry, costs: &[f32], known: impl Fn(usize) -> bool) {
+        let Some(span) = self.pool(source, costs, known) else { return };
+        let width = self.geometry.width;
+        for cy in span.y0..=span.y1 {
+            for cx in span.x0..=span.x1 {
+                let t = span.touched(cx, cy);
+                let cell = &mut self.costs[cy * width + cx];
+                if self.seen[t] && cell.is_nan() {
+                    *cell = self.pooled[t];
+                }
+            }
+        }
+    }
+
+    /// Pools `planning` over the coarse cells holding `window`'s cell centres into the
+    /// scratch (`pooled`, `seen`), returning the touched span; `None` when nothing is
+    /// touched or the lengths disagree.
+    fn pool(
+        &mut self,
+        window: &GridGeometry,
+        planning: &[f32],
+        known: impl Fn(usize) -> bool,
+    ) -> Option<Span> {
+        if planning.len() != window.len() || window.is_empty() {
+            return None;
+        }
+        let g = self.geometry;
+        let coarse_of = |centre: f64, origin: f64, cells: usize| {
+            let f = ((centre - origin) / g.resolution).floor();
+            (f >= 0.0 && f < cells as f64).then_some(f as usize)
+        };
+        self.columns.clear();
+        self.columns.extend(
+            (0..window.width).map(|x| coarse_of(window.cell_center(x, 0).0, g.origin_x, g.width)),
+        );
+        let rows: Vec<Option<usize>> = (0..window.height)
+            .map(|y| coarse_of(window.cell_center(0, y).1, g.origin_y, g.height))
+            .collect();
+        let range = |v: &[Option<usize>]| {
+            let mut it = v.iter().flatten();
+            let first = it.next().copied()?;
+            Some(it.fold((first, first), |(lo, hi), &c| (lo.min(c), hi.max(c))))
+        };
+        let ((x0, x1), (y0, y1)) = (range(&self.columns)?, range(&rows)?);
+        let span = Span { x0, x1, y0, y1 };
+        let tw = span.width();
+        let touched = tw * (y1 - y0 + 1);
+        self.pooled.clear();
+        self.pooled.resize(touched, 0.0);
+        self.seen.clear();
+        self.seen.resize(touched, false);
+        for (y, row) in rows.iter().enumerate() {
+            let Some(cy) = row else { continue };
+            let base = (cy - y0) * tw;
+            let fine_row = y * window.width;
+            for (x, column) in self.columns.iter().enumerate() {
+                let Some(cx) = column else { continue };
+                let t = base + (cx - x0);
+                let i = fine_row + x;
+                let c = planning[i];
+                if c > self.pooled[t] {
+                    self.pooled[t] = c;
+                }
+                if !self.seen[t] && known(i) {
+                    self.seen[t] = true;
+                }
+            }
+        }
+        Some(span)
+    }
+}
+
+/// The coarse cells one pooling touched (inclusive bounds).
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    x0: usize,
+    x1: usize,
+    y0: usize,
+    y1: usize,
+}
+
+impl Span {
+    fn width(&self) -> usize {
+        self.x1 - self.x0 + 1
+    }
+
+    /// Index of coarse cell `(cx, cy)` in the pooling scratch.
+    fn touched(&self, cx: usize, cy: usize) -> usize {
+        (cy - self.y0) * self.width() + (cx - self.x0)
     }
 }

@@ -40,6 +40,9 @@ pub struct GlobalRouteConfig {
     /// the paper's scenarios (goals at most 2.4 m beyond the experiment's 12 m window)
     /// planned exactly as before the layer existed.
     pub engage_beyond_m: f64,
+    /// Pool the map's prior (`[map.obstacle] prior_map_yaml`, a floor plan) into the coarse
+    /// grid's unknown cells at the start, so the route knows walls the window has not seen.
+    pub seed_from_prior: bool,
 }
 
 impl Default for GlobalRouteConfig {
@@ -55,6 +58,7 @@ impl Default for GlobalRouteConfig {
             hold_distance_m: 2.0,
             route_deviation_m: 1.0,
             engage_beyond_m: 3.0,
+            seed_from_prior: true,
         }
     }
 }

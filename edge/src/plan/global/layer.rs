@@ -6,8 +6,9 @@ use tracing::debug;
 
 use super::coarse::CoarseGrid;
 use super::config::GlobalRouteConfig;
+use super::prior_seed::PriorCost;
 use super::route::search_route;
-use crate::map::GridGeometry;
+use crate::map::{GridGeometry, InflationConfig, PriorMap};
 use crate::plan::{CostGraph, PlanError, PlannerConfig, nearest_cell_below, nearest_passable_cell};
 
 /// How far (coarse cells) the route's start and goal are moved to a passable coarse cell.
@@ -47,6 +48,8 @@ pub struct GlobalRoute {
     route: Option<CoarseRoute>,
     held: Option<(f64, f64)>,
     searches: u64,
+    /// Whether the prior map has been pooled into the grid.
+    prior_seeded: bool,
 }
 
 impl GlobalRoute {
@@ -60,6 +63,7 @@ impl GlobalRoute {
             route: None,
             held: None,
             searches: 0,
+            prior_seeded: false,
         })
     }
 
@@ -101,12 +105,44 @@ impl GlobalRoute {
         planning: &[f32],
         known: impl Fn(usize) -> bool,
     ) {
-        let grid = self.grid.get_or_insert_with(|| {
+        self.grid_for(window).absorb(window, planning, known);
+    }
+
+    /// Pools a prior map (a building's floor plan) into the coarse grid's unknown cells,
+    /// once, with its obstacles inflated by `inflation` as the window inflates them
+    /// (creating the grid centred on `window` if none exists yet). Cells the window has
+    /// already shown keep their value. Off with `seed_from_prior = false`.
+    pub fn seed_prior(
+        &mut self,
+        window: &GridGeometry,
+        prior: &PriorMap,
+        inflation: &InflationConfig,
+    ) {
+        if self.prior_seeded || !self.config.seed_from_prior {
+            return;
+        }
+        self.prior_seeded = true;
+        let grid = self.grid_for(window);
+        let Some(seed) = PriorCost::of(prior, grid.geometry(), inflation) else {
+            debug!("the prior map does not overlap the coarse grid");
+            return;
+        };
+        grid.seed(&seed.geometry, &seed.cost, |i| seed.known[i]);
+        debug!(cells = seed.geometry.len(), "coarse grid seeded from the prior map");
+    }
+
+    /// Whether a prior map has been pooled into the grid.
+    pub fn prior_seeded(&self) -> bool {
+        self.prior_seeded
+    }
+
+    /// The coarse grid, created centred on `window` when none exists yet.
+    fn grid_for(&mut self, window: &GridGeometry) -> &mut CoarseGrid {
+        self.grid.get_or_insert_with(|| {
             let cx = window.origin_x + window.width as f64 * window.resolution / 2.0;
             let cy = window.origin_y + window.height as f64 * window.resolution / 2.0;
             CoarseGrid::new(self.config.cells_per_side(), self.config.resolution_m, cx, cy)
-        });
-        grid.absorb(window, planning, known);
+        })
     }
 
     /// Whether a goal at `goal` is planned through the layer: it is on and the goal lies

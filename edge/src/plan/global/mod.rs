@@ -5,9 +5,11 @@
 mod coarse;
 mod config;
 mod layer;
+mod prior_seed;
 mod route;
 
 pub use coarse::CoarseGrid;
 pub use config::{GlobalRouteConfig, MAX_COARSE_CELLS};
 pub use layer::{CoarseRoute, GlobalRoute, Subgoal};
+pub use prior_seed::PriorCost;
 pub use route::{RouteCells, search_route};
