@@ -54,6 +54,9 @@ pub struct ServeArgs {
     /// Exit once the run finished (goal reached, collision or time limit).
     #[arg(long, env = "LAC_SIM_EXIT_ON_FINISH")]
     exit_on_finish: bool,
+    /// Record the robot side of the run to this MCAP file [config: record].
+    #[arg(long, env = "LAC_SIM_RECORD")]
+    record: Option<PathBuf>,
 }
 
 fn parse_mode(s: &str) -> Result<ZenohMode, String> {
@@ -108,6 +111,9 @@ impl ServeArgs {
         }
         if let Some(v) = self.cmd_timeout_s {
             config.cmd_timeout_s = v;
+        }
+        if let Some(v) = &self.record {
+            config.record = Some(v.clone());
         }
         config.validate()?;
         Ok((config, self))

@@ -1,10 +1,12 @@
 //! Settings of `lac-sim serve`: the optional TOML file (`[zenoh]` and `[http]` tables,
-//! camera, rates, ids) with defaults; command-line flags override it field by field.
+//! camera, rates, ids, the recording) with defaults; command-line flags override it field
+//! by field.
 
 use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow};
+use lac_edge::record::{Backpressure, RecorderConfig};
 use lac_shared::{KeySpace, RenamedKeyError, RobotId, ZenohSettings};
 use serde::Deserialize;
 
@@ -40,6 +42,9 @@ impl Default for HttpSettings {
 /// cmd_timeout_s = 0.5
 /// status_rate_hz = 2.0
 /// camera = { width = 320, height = 240 }
+/// record = "serve.mcap"
+/// [recorder]
+/// queue_capacity = 64
 /// [http]
 /// listen = "127.0.0.1:8090"
 /// [zenoh]
@@ -66,6 +71,11 @@ pub struct ServeConfig {
     pub costmap_ring: usize,
     pub camera: CameraConfig,
     pub zenoh: ZenohSettings,
+    /// Record the robot side of the run to this MCAP file (docs/recordings.md).
+    pub record: Option<PathBuf>,
+    /// The recorder's queue, JPEG and compression settings; `backpressure` must stay
+    /// `drop` (the serve loop is real time).
+    pub recorder: RecorderConfig,
 }
 
 impl Default for ServeConfig {
@@ -83,6 +93,8 @@ impl Default for ServeConfig {
             costmap_ring: DEFAULT_COSTMAP_RING,
             camera: CameraConfig::default(),
             zenoh: ZenohSettings::default(),
+            record: None,
+            recorder: RecorderConfig::default(),
         }
     }
 }
@@ -121,6 +133,11 @@ impl ServeConfig {
         self.robot()?;
         self.camera.validate().map_err(|e| anyhow!("`camera`: {e}"))?;
         self.zenoh.validate().map_err(|e| anyhow!("`zenoh`: {e}"))?;
+        if self.recorder.backpressure != Backpressure::Drop {
+            return Err(anyhow!(
+                "`recorder.backpressure` must be \"drop\": the serve loop is real time and never waits for the recorder"
+            ));
+        }
         Ok(())
     }
 
@@ -169,6 +186,7 @@ mod tests {
         assert!(!config.zenoh.multicast_scouting);
         config.validate().unwrap();
         assert!(toml::from_str::<ServeConfig>("camera_rate = 5.0").is_err());
+        assert_eq!(config.record, None);
         let bad = ServeConfig { realtime_factor: 0.0, ..ServeConfig::default() };
         assert!(bad.validate().is_err());
     }
@@ -191,5 +209,20 @@ mod tests {
         // Anything else under `http` is not the old spelling; serde judges it.
         let err = ServeConfig::parse("http = 8090\n").unwrap_err();
         assert!(!err.to_string().contains("renamed"), "{err}");
+    }
+
+    #[test]
+    fn record_path_and_recorder_table_with_a_real_time_backpressure_only() {
+        let config = ServeConfig::parse(
+            "record = \"out/serve.mcap\"\n[recorder]\nqueue_capacity = 8\njpeg_quality = 70\n",
+        )
+        .unwrap();
+        assert_eq!(config.record.as_deref(), Some(Path::new("out/serve.mcap")));
+        assert_eq!(config.recorder.queue_capacity, 8);
+        assert_eq!(config.recorder.backpressure, Backpressure::Drop);
+        config.validate().unwrap();
+        let blocking = ServeConfig::parse("[recorder]\nbackpressure = \"block\"\n").unwrap();
+        assert!(blocking.validate().unwrap_err().to_string().contains("recorder.backpressure"));
+        assert!(ServeConfig::parse("[recorder]\nqueue = 8\n").is_err());
     }
 }

@@ -2,13 +2,15 @@
 //! label image) stamped with simulated time, and hands the encoded bytes to a sink (the
 //! zenoh publisher in the shell). It also tells the world loop which hazard zones'
 //! warnings each frame showed, so they are armed as in the experiment. Rendering is CPU
-//! heavy and stays off the async runtime.
+//! heavy and stays off the async runtime. Published frames go to the recording, if any.
 
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender};
 use std::thread::JoinHandle;
 
 use tracing::warn;
+
+use lac_shared::RgbdFrame;
 
 use super::state::{Counters, SharedState};
 use crate::render::Renderer;
@@ -33,9 +35,10 @@ pub struct SeenWarnings {
     pub stamp: f64,
 }
 
-/// One rendered job: the encoded wire frame and the warnings it showed.
+/// One rendered job: the frame, its encoded wire bytes and the warnings it showed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderedJob {
+    pub frame: RgbdFrame,
     pub bytes: Vec<u8>,
     pub warnings: SeenWarnings,
 }
@@ -69,7 +72,7 @@ pub fn render_frame(
     frame.header.stamp = job.stamp;
     frame.header.seq = job.seq;
     let bytes = frame.encode().map_err(|e| e.to_string())?;
-    Ok(RenderedJob { bytes, warnings })
+    Ok(RenderedJob { frame, bytes, warnings })
 }
 
 /// Starts the render thread; it ends when the job sender is dropped.
@@ -88,10 +91,14 @@ pub fn spawn_renderer(
                 if !r.warnings.zones.is_empty() {
                     let _ = warnings.send(r.warnings);
                 }
-                sink(r.bytes)
+                sink(r.bytes)?;
+                Ok(r.frame)
             });
             match result {
-                Ok(()) => Counters::bump(&shared.counters.frames_published),
+                Ok(frame) => {
+                    Counters::bump(&shared.counters.frames_published);
+                    shared.recording.frame(frame, job.robot.pose());
+                }
                 Err(e) => {
                     Counters::bump(&shared.counters.frames_failed);
                     if let Some(suppressed) = shared.warn_allowed("frame_publish") {

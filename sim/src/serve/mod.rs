@@ -2,7 +2,8 @@
 //! ([`crate::stepper::WorldStepper`]: world, robot, watchdog, collisions, goal) runs on its own thread
 //! against a scaled wall clock; a thin shell publishes RGB-D frames, takes velocity
 //! commands, hands the edge its goal, watches what the edge sends back, and serves the
-//! run state over HTTP (docs/sim-serve.md).
+//! run state over HTTP (docs/sim-serve.md); with `--record` it writes the robot side of the
+//! run to an MCAP recording (docs/recordings.md).
 
 pub mod clock;
 pub mod config;
@@ -10,6 +11,7 @@ pub mod frames;
 pub mod http;
 pub mod observed;
 pub mod publish;
+pub mod recording;
 pub mod shell;
 pub mod snapshot;
 pub mod state;

@@ -35,6 +35,7 @@ pub async fn publish_goals(
         match session.put(&key, payload.clone()).await {
             Ok(()) => {
                 Counters::bump(&shared.counters.goals_published);
+                shared.recording.goal(goal);
                 info!(%key, x = goal.x, y = goal.y, "goal published");
             }
             Err(e) => warn!(%key, error = %e, "cannot publish the goal"),

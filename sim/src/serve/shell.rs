@@ -1,6 +1,7 @@
 //! The zenoh/tokio shell of `lac-sim serve`: opens the session, publishes frames, goal and
 //! run state, subscribes to commands and to what the edge sends back, watches the edge's
-//! liveliness token, serves HTTP, and on SIGINT/SIGTERM stops everything in order.
+//! liveliness token, serves HTTP, records the run if asked, and on SIGINT/SIGTERM (or the
+//! end of the run) stops everything in order, closing the recording last.
 
 use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex, mpsc};
@@ -19,6 +20,7 @@ use super::config::{ServeConfig, sim_status_key};
 use super::frames::{FrameSink, RenderJob, RenderSetup, SeenWarnings, spawn_renderer};
 use super::observed::EdgeObservations;
 use super::publish::{publish_goals, publish_status};
+use super::recording::ServeRecording;
 use super::snapshot::CoreSnapshot;
 use super::state::{Counters, SharedState, WARN_INTERVAL, lock};
 use super::world_loop::WorldLoop;
@@ -55,6 +57,14 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
     let renderer = Renderer::new(config.camera).context("`camera`")?;
     let goal = stepper.route().goal;
     let goal = Goal { x: goal.x, y: goal.y, yaw: None };
+    let recording = ServeRecording::start(
+        config.record.as_deref(),
+        id.as_str(),
+        &scenario.name,
+        &stepper.route().name,
+        config.recorder.clone(),
+    )
+    .context("cannot start the recording")?;
     let started = Instant::now();
     let shared = Arc::new(SharedState {
         started,
@@ -66,6 +76,7 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
         core: Mutex::new(CoreSnapshot::of(&stepper)),
         observed: Mutex::new(EdgeObservations::new(config.costmap_ring)),
         counters: Counters::default(),
+        recording,
         shutdown: Default::default(),
         warnings: Mutex::new(WarnThrottle::new(WARN_INTERVAL)),
     });
@@ -105,6 +116,9 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
                 match lac_shared::VelocityCommand::decode(&bytes, &limits) {
                     Ok(c) => {
                         Counters::bump(&shared.counters.cmd_received);
+                        if shared.recording.is_on() {
+                            shared.recording.command(shared.sim_s(), c);
+                        }
                         let _ = cmd_tx.send(c);
                     }
                     Err(e) => {
@@ -119,12 +133,16 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
             .map_err(zerr("cannot subscribe to velocity commands"))?
     };
     let costmap_sub = {
-        let shared = shared.clone();
+        let (shared, limits) = (shared.clone(), limits.clone());
         session
             .declare_subscriber(keys.costmap(&id))
-            .callback(move |_sample| {
+            .callback(move |sample| {
                 let at = shared.wall_s();
                 lock(&shared.observed).costmap_arrived(at);
+                if shared.recording.is_on() {
+                    let bytes = sample.payload().to_bytes();
+                    shared.recording.costmap(shared.sim_s(), &bytes, &limits);
+                }
             })
             .await
             .map_err(zerr("cannot subscribe to cost maps"))?
@@ -135,7 +153,20 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
             .declare_subscriber(keys.status(&id))
             .callback(move |sample| {
                 let bytes = sample.payload().to_bytes();
-                let valid = lock(&shared.observed).edge_status_arrived(&bytes, &limits);
+                let valid = {
+                    let mut observed = lock(&shared.observed);
+                    let valid = observed.edge_status_arrived(&bytes, &limits);
+                    if valid
+                        && let Some(value) = shared
+                            .recording
+                            .is_on()
+                            .then(|| observed.edge_status().cloned())
+                            .flatten()
+                    {
+                        shared.recording.edge_status(shared.sim_s(), value);
+                    }
+                    valid
+                };
                 if !valid && let Some(suppressed) = shared.warn_allowed("edge_status") {
                     warn!(suppressed, "edge status rejected");
                 }
@@ -149,7 +180,17 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
             .declare_subscriber(keys.hazards(&id))
             .callback(move |sample| {
                 let bytes = sample.payload().to_bytes();
-                let valid = lock(&shared.observed).hazards_arrived(&bytes, &limits);
+                let valid = {
+                    let mut observed = lock(&shared.observed);
+                    let valid = observed.hazards_arrived(&bytes, &limits);
+                    if valid
+                        && let Some(value) =
+                            shared.recording.is_on().then(|| observed.hazards().cloned()).flatten()
+                    {
+                        shared.recording.hazards(shared.sim_s(), value);
+                    }
+                    valid
+                };
                 if !valid && let Some(suppressed) = shared.warn_allowed("hazards") {
                     warn!(suppressed, "edge hazards message rejected");
                 }
@@ -271,6 +312,24 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
     }
     goal_task.abort();
     status_task.abort();
+    let _ = goal_task.await;
+    let recording = shared.clone();
+    match tokio::task::spawn_blocking(move || recording.recording.finish()).await {
+        Ok(Some(Ok(summary))) => {
+            if !summary.inputs_complete() {
+                warn!(dropped = ?summary.dropped, "the recording dropped frames or goals; its replay will not be exact");
+            }
+            info!(path = %summary.path.display(), messages = ?summary.messages, dropped = ?summary.dropped, "recording finished");
+        }
+        Ok(Some(Err(e))) => {
+            error!(error = %e, "the recording did not finish");
+            if failure.is_none() {
+                failure = Some(format!("the recording did not finish: {e}"));
+            }
+        }
+        Ok(None) => {}
+        Err(e) => error!(error = %e, "the recording task failed"),
+    }
     let final_status = shared.status();
     if let Ok(json) = serde_json::to_vec(&final_status) {
         let _ = session.put(sim_status_key(&keys, &id), json).await;
@@ -287,6 +346,9 @@ pub async fn run(options: ServeOptions) -> anyhow::Result<()> {
         hazard_zone = final_status.core.entered_hazard_zone.as_ref().map(|e| e.zone.as_str()),
         timed_out = final_status.core.timed_out,
         frames_published = final_status.frames_published,
+        cmd_received = final_status.cmd_received,
+        goals_published = final_status.goals_published,
+        costmaps_received = final_status.edge.costmaps_received,
         "simulator stopped"
     );
     match failure {

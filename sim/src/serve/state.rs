@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use super::clock::SimClock;
 use super::observed::{EdgeObservations, ObservationCounts};
+use super::recording::{RecordingStatus, ServeRecording};
 use super::snapshot::CoreSnapshot;
 
 /// Monotonic counters since start.
@@ -43,6 +44,8 @@ pub struct SharedState {
     pub core: Mutex<CoreSnapshot>,
     pub observed: Mutex<EdgeObservations>,
     pub counters: Counters,
+    /// The MCAP recording of the run (`--record`), or off.
+    pub recording: ServeRecording,
     pub shutdown: AtomicBool,
     /// One warning per cause per [`WARN_INTERVAL`], so bad input cannot flood the log.
     pub warnings: Mutex<WarnThrottle>,
@@ -76,12 +79,20 @@ pub struct RunStatus {
     pub goals_published: u64,
     #[serde(flatten)]
     pub edge: ObservationCounts,
+    /// The recording, when recording.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recording: Option<RecordingStatus>,
 }
 
 impl SharedState {
     /// Wall seconds since serve start.
     pub fn wall_s(&self) -> f64 {
         self.started.elapsed().as_secs_f64()
+    }
+
+    /// Simulated seconds now (frozen while paused).
+    pub fn sim_s(&self) -> f64 {
+        lock(&self.clock).sim_at(Instant::now())
     }
 
     /// `Some(n)` when a warning of `kind` may be logged now, `n` being those of its kind
@@ -114,6 +125,7 @@ impl SharedState {
             cmd_rejected: get(&c.cmd_rejected),
             goals_published: get(&c.goals_published),
             edge: lock(&self.observed).counts(now, self.rate_window_s),
+            recording: self.recording.status(),
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The real-time loop around the world stepper: steps physics to the clock's simulated time,
 //! applies the newest command and the hazard-zone warnings the render thread saw, offers
 //! frames to the render thread at the camera rate (counting skipped ones when behind or
-//! busy), and refreshes the shared snapshot.
+//! busy), and refreshes the shared snapshot (recording the run events it shows).
 
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
@@ -85,7 +85,12 @@ impl WorldLoop {
                         .fetch_add(skipped, std::sync::atomic::Ordering::Relaxed);
                 }
             }
-            *lock(&self.shared.core) = CoreSnapshot::of(&self.stepper);
+            let snapshot = CoreSnapshot::of(&self.stepper);
+            {
+                let mut core = lock(&self.shared.core);
+                self.shared.recording.run_events(&core, &snapshot);
+                *core = snapshot;
+            }
             if self.stepper.finished() && !finished_reported {
                 finished_reported = true;
                 let s = CoreSnapshot::of(&self.stepper);
