@@ -22,8 +22,8 @@ pub enum AnswerSource {
     /// Nothing answers keyframes (a LaC recording's reports still apply).
     None,
     Recorded(ReportSchedule),
-    Cloud(LiveAnswers<CloudReasoner>),
-    OpenAi(LiveAnswers<OpenAiDirect>),
+    Cloud(Box<LiveAnswers<CloudReasoner>>),
+    OpenAi(Box<LiveAnswers<OpenAiDirect>>),
 }
 
 /// How the command line chose.
@@ -45,10 +45,10 @@ impl AnswerSource {
             AnswerChoice::None => Self::None,
             AnswerChoice::Recorded(path) => Self::Recorded(ReportSchedule::load(path)?),
             AnswerChoice::Cloud => {
-                Self::Cloud(LiveAnswers::new(CloudReasoner::connect(config)?, log()?))
+                Self::Cloud(Box::new(LiveAnswers::new(CloudReasoner::connect(config)?, log()?)))
             }
             AnswerChoice::OpenAi(options) => {
-                Self::OpenAi(LiveAnswers::new(OpenAiDirect::new(&options)?, log()?))
+                Self::OpenAi(Box::new(LiveAnswers::new(OpenAiDirect::new(&options)?, log()?)))
             }
         })
     }
@@ -58,8 +58,8 @@ impl AnswerSource {
         match self {
             Self::None => None,
             Self::Recorded(schedule) => Some(schedule),
-            Self::Cloud(live) => Some(live),
-            Self::OpenAi(live) => Some(live),
+            Self::Cloud(live) => Some(live.as_mut()),
+            Self::OpenAi(live) => Some(live.as_mut()),
         }
     }
 
