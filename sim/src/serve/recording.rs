@@ -222,3 +222,9 @@ pub fn run_events(before: &CoreSnapshot, after: &CoreSnapshot) -> Vec<serde_json
     }
     events
 }
+
+impl std::fmt::Debug for ServeRecording {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ServeRecording").field("path", &self.path).finish_non_exhaustive()
+    }
+}
