@@ -220,7 +220,7 @@ fn replay_fused(recording: &Path) -> (usize, usize, Vec<f32>) {
 fn replaying_the_recording_rebuilds_the_fused_map_the_run_wrote() {
     let run = recorded_run();
     assert!(is_lac_recording(&run.mcap).expect("readable"));
-    let (h, w, expected) = read_npy_f32(&run_fused_npy(run)).expect("npy reads");
+    let (h, w, expected) = read_npy_f32(run_fused_npy(run)).expect("npy reads");
     let (rh, rw, replayed) = replay_fused(&run.mcap);
     assert_eq!((rh, rw), (h, w));
     let max_err = expected.iter().zip(&replayed).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
@@ -256,8 +256,8 @@ fn lac_edge_replay_cli_rebuilds_the_fused_map_and_records_a_readable_replay() {
     );
 
     // The fused map, against the one the run wrote (NaN where NaN).
-    let (h, w, expected) = read_npy_f32(&run_fused_npy(run)).expect("run npy reads");
-    let (rh, rw, replayed) = read_npy_f32(&out.join("map_fused.npy")).expect("replay npy reads");
+    let (h, w, expected) = read_npy_f32(run_fused_npy(run)).expect("run npy reads");
+    let (rh, rw, replayed) = read_npy_f32(out.join("map_fused.npy")).expect("replay npy reads");
     assert_eq!((rh, rw), (h, w));
     let mut max_err = 0.0f32;
     for (i, (a, b)) in expected.iter().zip(&replayed).enumerate() {
