@@ -3,7 +3,10 @@
 //! bridge and the rmw_zenoh conventions the peer publishes camera, depth, camera info and
 //! TF, sends a goal and one bad sample, and reports what it decoded of the cost map,
 //! markers, path and commands; the expectations here are closed forms of the scene and
-//! the configuration. Frame-to-cost-map latency over ROS 2 is printed, never asserted.
+//! the configuration. Late joiners get the last cost map (a plain `get`; under rmw_zenoh
+//! also a zenoh-ext advanced subscriber with history, as rmw_zenoh_cpp subscribes), and
+//! `--costmap-only` publishes the map with no goal, path or command endpoint.
+//! Frame-to-cost-map latency over ROS 2 is printed, never asserted.
 
 mod edge_run_support;
 
@@ -88,8 +91,9 @@ fn grid_cell(grid: &Value, x: f64, y: f64) -> i64 {
     grid["data"][row * MAP_W as usize + col].as_i64().unwrap()
 }
 
-/// Checks shared by both conventions; returns the median latency (ms).
-fn check_outputs(report: &Value, edge: &Spawned) -> f64 {
+/// The mapping outputs every mode has (cost map, markers, the latched map for late
+/// joiners); returns the median latency (ms).
+fn check_map_outputs(report: &Value, edge: &Spawned) -> f64 {
     let log = || edge.log();
     assert_eq!(report["decode_errors"], json!([]), "rosbags could not decode:\n{}", log());
     let grid = &report["costmap_last"];
@@ -121,6 +125,20 @@ fn check_outputs(report: &Value, edge: &Spawned) -> f64 {
         assert_eq!(array["actions"][0], 3);
         assert!(array["frame_ids"].as_array().unwrap().iter().all(|f| f == "map"));
     }
+    // A late joiner gets the latched cost map.
+    let late = report["late_joiner"].as_array().unwrap();
+    assert_eq!(late.len(), 1, "late joiner replies: {late:?}");
+    assert_eq!(late[0]["width"], MAP_W);
+    assert_eq!(late[0]["frame_id"], "map");
+    let mut latencies: Vec<f64> = report["latency_ms"].as_array().unwrap().iter().map(f).collect();
+    assert!(!latencies.is_empty(), "no cost map carried a frame's stamp");
+    latencies.sort_by(f64::total_cmp);
+    latencies[latencies.len() / 2]
+}
+
+/// The driving outputs (path and commands) of the full mode.
+fn check_drive_outputs(report: &Value, edge: &Spawned) {
+    let log = || edge.log();
     // The path runs from the robot towards the goal in the map frame.
     let paths = report["paths"].as_array().unwrap();
     let path = paths.last().unwrap_or_else(|| panic!("no path:\n{}", log()));
@@ -140,15 +158,6 @@ fn check_outputs(report: &Value, edge: &Spawned) -> f64 {
         assert_eq!((c[2], c[3], c[4]), (0.0, 0.0, 0.0), "linear.z, angular.x, angular.y: {c:?}");
     }
     assert!(cmds.iter().any(|c| f(&c[0]) > 0.0), "never drove forward: {cmds:?}");
-    // A late joiner gets the latched cost map.
-    let late = report["late_joiner"].as_array().unwrap();
-    assert_eq!(late.len(), 1, "late joiner replies: {late:?}");
-    assert_eq!(late[0]["width"], MAP_W);
-    assert_eq!(late[0]["frame_id"], "map");
-    let mut latencies: Vec<f64> = report["latency_ms"].as_array().unwrap().iter().map(f).collect();
-    assert!(!latencies.is_empty(), "no cost map carried a frame's stamp");
-    latencies.sort_by(f64::total_cmp);
-    latencies[latencies.len() / 2]
 }
 
 /// The edge's status once it has counted the peer's bad sample.
@@ -159,27 +168,40 @@ async fn status_after_peer(session: &zenoh::Session) -> lac_shared::EdgeStatus {
         .expect("a status")
 }
 
-fn check_counters(status: &lac_shared::EdgeStatus) {
+fn check_counters(status: &lac_shared::EdgeStatus, goals: u64) {
     assert_eq!(counter(status, "ros2_samples_bad_cdr_depth"), 1, "{:?}", status.counters);
     assert!(counter(status, "ros2_frames_assembled") >= 25, "{:?}", status.counters);
-    assert_eq!(counter(status, "ros2_goals"), 1, "{:?}", status.counters);
+    assert_eq!(counter(status, "ros2_goals"), goals, "{:?}", status.counters);
     assert!(counter(status, "frames_processed") >= 20, "{:?}", status.counters);
 }
 
 async fn run_convention(convention: &str) -> (Value, f64) {
+    run_mode(convention, false).await
+}
+
+/// Runs the edge (with `--costmap-only` when asked) against the peer and checks it.
+async fn run_mode(convention: &str, costmap_only: bool) -> (Value, f64) {
     let dir = tempfile::tempdir().unwrap();
     let test_port = free_port();
     let session = test_session(test_port).await;
     let edge_port = free_port();
-    let mut edge = start_edge(dir.path(), "edge", &config(test_port, edge_port, convention), &[]);
+    let args: &[&str] = if costmap_only { &["--costmap-only"] } else { &[] };
+    let mut edge = start_edge(dir.path(), "edge", &config(test_port, edge_port, convention), args);
     wait_for_edge(&session, &mut edge).await;
     let report = {
         let dir = dir.path().to_owned();
         let convention = convention.to_owned();
         tokio::task::spawn_blocking(move || run_peer(&dir, edge_port, &convention)).await.unwrap()
     };
-    let median = check_outputs(&report, &edge);
-    check_counters(&status_after_peer(&session).await);
+    let median = check_map_outputs(&report, &edge);
+    if costmap_only {
+        // Nav2 drives: no goal subscription, no path, no commands.
+        assert_eq!(report["path_count"], 0, "a path in costmap-only mode");
+        assert_eq!(report["cmd_vel"], json!([]), "commands in costmap-only mode");
+    } else {
+        check_drive_outputs(&report, &edge);
+    }
+    check_counters(&status_after_peer(&session).await, u64::from(!costmap_only));
     println!(
         "{convention}: frame (depth put by the peer) -> /lac/costmap received, 64x48, {}x{} map: median {median:.2} ms over {} frames",
         MAP_W,
@@ -242,6 +264,13 @@ async fn rmw_zenoh_convention_round_trip() {
     for topic in ["/lac/hazards", "/lac/path", "/cmd_vel"] {
         endpoint("MP", topic);
     }
+    // A late rmw_zenoh-style subscription (advanced subscriber with history) gets the last
+    // cost map from the edge's publisher cache, with no new publish.
+    let history = report["late_history"].as_array().unwrap();
+    assert_eq!(history.len(), 1, "history replies: {history:?}");
+    assert_eq!(history[0]["width"], MAP_W);
+    assert_eq!(history[0]["frame_id"], "map");
+    assert_eq!(history[0]["stamp"], report["costmap_last_stamp"], "not the last cost map");
     // The cost map is announced transient local, depth 1 (rmw_zenoh's QoS encoding).
     let costmap = endpoint("MP", "/lac/costmap");
     assert_eq!(costmap["qos"], ":1:,1:,:,:,,", "{costmap}");
@@ -254,4 +283,21 @@ async fn rmw_zenoh_convention_round_trip() {
         expected["/cmd_vel"]["type"].as_str().unwrap(),
         dds_type_name("geometry_msgs/msg/Twist").unwrap()
     );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn costmap_only_maps_and_leaves_driving_to_nav2() {
+    let (report, _) = run_mode("rmw_zenoh", true).await;
+    // The graph shows what the mode does: the cost map and markers are published; no goal
+    // subscription, path or command publisher exists.
+    let tokens = report["tokens"].as_array().unwrap();
+    let ours: Vec<&Value> = tokens.iter().filter(|t| t["node_name"] == "lac_edge").collect();
+    let has =
+        |kind: &str, topic: &str| ours.iter().any(|t| t["kind"] == kind && t["topic"] == topic);
+    assert!(has("MP", "/lac/costmap") && has("MP", "/lac/hazards"), "{ours:?}");
+    assert!(has("MS", "/camera/color/image_raw"), "{ours:?}");
+    for (kind, topic) in [("MS", "/goal_pose"), ("MP", "/lac/path"), ("MP", "/cmd_vel")] {
+        assert!(!has(kind, topic), "{kind} {topic} declared in costmap-only mode: {ours:?}");
+    }
+    assert_eq!(report["late_history"].as_array().map(Vec::len), Some(1));
 }

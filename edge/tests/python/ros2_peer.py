@@ -8,7 +8,9 @@ millimetres, camera info), the pose on /tf and /tf_static, one goal on /goal_pos
 one undecodable depth sample, and records what comes back on /lac/costmap, /lac/hazards,
 /lac/path and /cmd_vel, decoded with rosbags. Under rmw_zenoh it also reads the edge's
 liveliness tokens and the attachments of its samples, and publishes with attachments.
-A `get` on the cost map's key afterwards plays a late joiner.
+A `get` on the cost map's key afterwards plays a late joiner; under rmw_zenoh a second
+late joiner is a zenoh-ext advanced subscriber with history, as rmw_zenoh_cpp declares
+transient-local subscriptions, which must get the last cost map from the edge's cache.
 
     ros2_peer.py CONFIG.json  ->  one JSON report on stdout
 
@@ -220,6 +222,26 @@ def grid_json(at, msg):
     }
 
 
+def late_history(peer, config):
+    """Cost maps an advanced subscriber declared now gets from history alone (no frame is
+    sent any more, so the edge publishes no new cost map)."""
+    from zenoh.ext import HistoryConfig, declare_advanced_subscriber
+
+    got = []
+
+    def on_sample(sample):
+        msg = STORE.deserialize_cdr(bytes(sample.payload.to_bytes()), GRID)
+        got.append({"width": int(msg.info.width), "frame_id": msg.header.frame_id,
+                    "stamp": seconds(msg.header.stamp)})
+
+    sub = declare_advanced_subscriber(
+        peer.session, data_key(config, "/lac/costmap", GRID), on_sample,
+        history=HistoryConfig(detect_late_publishers=True, max_samples=1))
+    time.sleep(2.0)
+    sub.undeclare()
+    return got
+
+
 def main():
     config = json.load(open(sys.argv[1]))
     peer = Peer(config)
@@ -309,6 +331,9 @@ def main():
             msg = STORE.deserialize_cdr(bytes(reply.ok.payload.to_bytes()), GRID)
             late.append({"width": int(msg.info.width), "height": int(msg.info.height), "frame_id": msg.header.frame_id})
     report["late_joiner"] = late
+    if config["convention"] == "rmw_zenoh":
+        report["late_history"] = late_history(peer, config)
+        report["costmap_last_stamp"] = seconds(grids[-1][1].header.stamp) if grids else None
     for s in peer.subscribers:
         s.undeclare()
     peer.session.close()

@@ -2,7 +2,10 @@
 //! convention. rmw_zenoh: typed data keys, the node's and every endpoint's liveliness
 //! token, and the attachment (sequence number, source time stamp, GID) on each sample;
 //! bridge: topic-name keys, raw CDR, nothing else. A latched publisher also answers
-//! `get`s on its key with the last sample (for late joiners).
+//! `get`s on its key with the last sample (for late joiners); under rmw_zenoh it is an
+//! advanced publisher with a one-sample cache and publisher detection, as rmw_zenoh_cpp
+//! (0.2.2 and later) declares transient-local publishers, so a late rmw_zenoh subscription's
+//! history query gets the last sample.
 
 use std::sync::atomic::{AtomicI64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -17,6 +20,7 @@ use lac_shared::ros2::{Ros2Naming, RosMessage, dds_type_name, encode, type_hash}
 use zenoh::Wait;
 use zenoh::qos::CongestionControl;
 use zenoh::sample::Sample;
+use zenoh_ext::{AdvancedPublisherBuilderExt, CacheConfig};
 
 /// The last sample of a latched publisher: payload and attachment.
 type Latched = Arc<Mutex<Option<(Vec<u8>, Option<Vec<u8>>)>>>;
@@ -111,12 +115,18 @@ impl Ros2Node {
         let key = self.naming.data_key::<T>(topic)?;
         let qos = if latched { QosProfile::transient_local(1) } else { QosProfile::keep_last(10) };
         let gid = self.announce::<T>(topic, EndpointKind::Publisher, qos).await?;
-        let publisher = self
-            .session
-            .declare_publisher(key.clone())
-            .congestion_control(CongestionControl::Drop)
-            .await
-            .map_err(zerr("cannot declare a ROS 2 publisher"))?;
+        let builder =
+            self.session.declare_publisher(key.clone()).congestion_control(CongestionControl::Drop);
+        let publisher = if latched && self.naming.uses_rmw_metadata() {
+            let advanced = builder
+                .cache(CacheConfig::default().max_samples(1))
+                .publisher_detection()
+                .await
+                .map_err(zerr("cannot declare a transient-local ROS 2 publisher"))?;
+            DataPublisher::Cached(advanced)
+        } else {
+            DataPublisher::Plain(builder.await.map_err(zerr("cannot declare a ROS 2 publisher"))?)
+        };
         let latest: Option<Latched> = latched.then(Latched::default);
         if let Some(latest) = &latest {
             let (latest, reply_key) = (latest.clone(), key.clone());
@@ -178,10 +188,17 @@ impl Ros2Node {
     }
 }
 
+/// The zenoh publisher under a ROS 2 one: plain, or with the history cache late
+/// rmw_zenoh subscriptions query.
+enum DataPublisher {
+    Plain(zenoh::pubsub::Publisher<'static>),
+    Cached(zenoh_ext::AdvancedPublisher<'static>),
+}
+
 /// A typed ROS 2 publisher.
 pub struct RosPublisher<T> {
     topic: String,
-    publisher: zenoh::pubsub::Publisher<'static>,
+    publisher: DataPublisher,
     /// rmw_zenoh only: the GID the attachment carries.
     gid: Option<[u8; 16]>,
     sequence: AtomicI64,
@@ -205,14 +222,17 @@ impl<T: RosMessage> RosPublisher<T> {
         {
             *slot = Some((payload.clone(), attachment.clone()));
         }
-        self.publisher
-            .put(payload)
-            .attachment(attachment)
-            .wait()
-            .map_err(|e| anyhow!("cannot publish on {}: {e}", self.topic))
+        let sent = match &self.publisher {
+            DataPublisher::Plain(p) => p.put(payload).attachment(attachment).wait(),
+            DataPublisher::Cached(p) => p.put(payload).attachment(attachment).wait(),
+        };
+        sent.map_err(|e| anyhow!("cannot publish on {}: {e}", self.topic))
     }
 
     pub fn undeclare(self) {
-        let _ = self.publisher.undeclare().wait();
+        let _ = match self.publisher {
+            DataPublisher::Plain(p) => p.undeclare().wait(),
+            DataPublisher::Cached(p) => p.undeclare().wait(),
+        };
     }
 }
