@@ -37,6 +37,9 @@ pub(super) fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
+/// Status counter: recording events dropped because the recorder's queue was full.
+pub const RECORD_DROPPED: &str = "record_dropped";
+
 /// The edge protocol state machine for one robot.
 pub struct EdgeNode {
     pub(super) core: EdgeCore,
@@ -119,7 +122,7 @@ impl EdgeNode {
         status.stage_ms.extend(self.io_ms.iter().map(|(k, v)| (k.clone(), *v)));
         status.counters.extend(self.shell_counters.iter().map(|(k, v)| (k.clone(), *v)));
         if let Some(dropped) = self.record_dropped {
-            status.counters.insert(super::recording::RECORD_DROPPED.into(), dropped);
+            status.counters.insert(RECORD_DROPPED.into(), dropped);
         }
         status
     }

@@ -9,9 +9,6 @@ use super::edge_node::EdgeNode;
 use crate::core::QueryFailure;
 use crate::record::{RecordHook, RecordSummary};
 
-/// Status counter: recording events dropped because the recorder's queue was full.
-pub const RECORD_DROPPED: &str = "record_dropped";
-
 impl EdgeNode {
     /// Records from now on with `hook` (started on this node's core, see
     /// [`RecordHook::start`]); a hook that is off records nothing.

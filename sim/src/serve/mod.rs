@@ -10,6 +10,7 @@ pub mod config;
 pub mod frames;
 pub mod http;
 pub mod observed;
+pub mod poison;
 pub mod publish;
 pub mod recording;
 pub mod shell;

@@ -15,8 +15,8 @@ use lac_shared::{CostMapMsg, Goal, Limits, Pose2, RgbdFrame, VelocityCommand};
 use serde::Serialize;
 use serde_json::json;
 
+use super::poison::lock;
 use super::snapshot::CoreSnapshot;
-use super::state::lock;
 
 /// The recording's state in `/status`.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -1,8 +1,8 @@
 //! State shared by the serve threads and tasks: the clock, the latest core snapshot, the
 //! edge observations and the counters, plus the run-state report built from them.
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 use lac_shared::process::WarnThrottle;
@@ -54,10 +54,7 @@ pub struct SharedState {
 /// How often a recurring warning of one cause is logged at most (wall clock).
 pub const WARN_INTERVAL: Duration = Duration::from_secs(1);
 
-/// Locks a mutex, carrying on with the data if a holder panicked.
-pub fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
-}
+pub use super::poison::lock;
 
 /// The run state served on `/status` and published on `{prefix}/sim/{id}/status`.
 #[derive(Debug, Clone, Serialize)]
