@@ -186,7 +186,7 @@ async fn a_recorded_live_run_reads_back_and_replays_to_the_map_it_wrote() {
     assert_eq!(replayed.obstacle_observed, live.obstacle_observed);
     let err = max_abs_diff(&replayed.obstacle_log_odds, &live.obstacle_log_odds);
     assert!(err <= 1e-6, "obstacle log-odds differ by {err}");
-    assert!(live.hazard_level.iter().any(|&l| l == 3), "the wall's hazard is in the map");
+    assert!(live.hazard_level.contains(&3), "the wall's hazard is in the map");
     let map_config = core.config().map.clone();
     let fused = |s: MapSnapshot| {
         CostMapEngine::restore(map_config.clone(), s, None).expect("restores").fused().to_vec()

@@ -242,7 +242,7 @@ fn lac_edge_replay_cli_rebuilds_the_fused_map_and_records_a_readable_replay() {
     let run = recorded_run();
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("replay");
-    let result = Command::new(lac_tests::cargo_bin("lac-edge", "lac-edge"))
+    let result = Command::new(env!("CARGO_BIN_EXE_lac-edge"))
         .args(["replay", "--input"])
         .arg(&run.mcap)
         .arg("--out")

@@ -156,7 +156,7 @@ impl FakeVlm {
 }
 
 fn replay(input: &Path, out: &Path, extra: &[&str]) -> Value {
-    let result = Command::new(lac_tests::cargo_bin("lac-edge", "lac-edge"))
+    let result = Command::new(env!("CARGO_BIN_EXE_lac-edge"))
         .args(["replay", "--input"])
         .arg(input)
         .arg("--out")

@@ -97,7 +97,7 @@ impl ServeRecording {
         }
         let mut inner = lock(&self.inner);
         if let Some(mut recorder) = inner.recorder.take() {
-            f(&mut recorder, &mut *inner);
+            f(&mut recorder, &mut inner);
             inner.recorder = Some(recorder);
         }
     }
