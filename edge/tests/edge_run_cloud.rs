@@ -8,6 +8,7 @@ use std::time::Duration;
 
 use edge_run_support::*;
 use lac_shared::{ActiveHazards, CloudLink, CostMapMsg, Limits};
+use tokio::sync::mpsc::UnboundedReceiver;
 
 const SIGMA_3: f64 = 0.25;
 
@@ -126,6 +127,18 @@ async fn cloud_reports_become_hazard_cost() {
     assert!(edge.running());
 }
 
+/// Waits for a status from the (re)started edge: its token can be seen before its
+/// publishers know this test's subscriptions, and a single frame's map would be lost.
+async fn wait_for_publications(
+    statuses: &mut UnboundedReceiver<Vec<u8>>,
+    edge: &Spawned,
+) {
+    drain(statuses);
+    wait_for(statuses, Duration::from_secs(5), decode_status, |_| true)
+        .await
+        .unwrap_or_else(|| panic!("no status from the edge:\n{}", edge.log()));
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_map_survives_sigterm_and_restart() {
     let dir = tempfile::tempdir().unwrap();
@@ -135,6 +148,7 @@ async fn the_map_survives_sigterm_and_restart() {
     let k = keys();
     let id = robot();
     let mut maps = collect(&session, k.costmap(&id)).await;
+    let mut statuses = collect(&session, k.status(&id)).await;
     let cloud = TestCloud::start(&session).await;
     let extra = format!(
         "[edge.keyframe]\nmin_interval_s = 0.3\n[snapshot]\npath = {:?}\ninterval_s = 600",
@@ -160,6 +174,7 @@ async fn the_map_survives_sigterm_and_restart() {
     // Restarted without any cloud: the first cost map already has the hazard cost.
     let mut edge = start_edge(dir.path(), "second", &config, &[]);
     wait_for_edge(&session, &mut edge).await;
+    wait_for_publications(&mut statuses, &edge).await;
     send_frames(&session, 20..21, 100.0, Duration::from_millis(10)).await;
     let after = wait_for(&mut maps, Duration::from_secs(5), decode_costmap, |_| true)
         .await
@@ -176,6 +191,7 @@ async fn the_map_survives_sigterm_and_restart() {
     let args = ["--snapshot", fresh.to_str().unwrap()];
     let mut edge = start_edge(dir.path(), "third", &config, &args);
     wait_for_edge(&session, &mut edge).await;
+    wait_for_publications(&mut statuses, &edge).await;
     send_frames(&session, 21..22, 100.0, Duration::from_millis(10)).await;
     let empty =
         wait_for(&mut maps, Duration::from_secs(5), decode_costmap, |_| true).await.unwrap();

@@ -86,7 +86,7 @@ pub async fn run(config: RunConfig) -> anyhow::Result<()> {
         info!(path = %path.display(), "recording");
     }
 
-    let session = open_session(&config.zenoh).await?;
+    let session = open_session(&config.ros2.session_settings(&config.zenoh)?).await?;
 
     let publisher = |key: String, priority: Priority, express: bool| {
         let session = session.clone();

@@ -8,7 +8,11 @@ use lac_edge::ros2::inbound::{AssemblerConfig, PoseSource};
 use lac_shared::Pose3;
 use lac_shared::ros2::topic_names::{validate_node_name, validate_topic};
 use lac_shared::ros2::{Convention, Ros2Naming};
+use lac_shared::zenoh_config::ZenohSettings;
 use serde::{Deserialize, Serialize};
+
+/// The zenoh setting that puts a timestamp on every publication.
+const TIMESTAMPING: &str = "timestamping/enabled";
 
 /// `[ros2]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -204,6 +208,23 @@ impl Ros2Config {
         };
         config.validate().map_err(|e| anyhow!("`ros2`: {e}"))?;
         Ok(config)
+    }
+
+    /// The zenoh settings the session needs for this front end: under rmw_zenoh the
+    /// latched cost map is an advanced publisher with a cache, which needs timestamps on
+    /// the session (rmw_zenoh's own session configuration enables them too).
+    pub fn session_settings(&self, base: &ZenohSettings) -> anyhow::Result<ZenohSettings> {
+        let mut settings = base.clone();
+        if self.enabled && self.convention == Convention::RmwZenoh {
+            let value = settings.extra.entry(TIMESTAMPING.into()).or_insert_with(|| "true".into());
+            if value.trim() == "false" {
+                bail!(
+                    "`zenoh.extra.\"{TIMESTAMPING}\"` is false, but `ros2.convention = \"rmw_zenoh\"` \
+                     publishes the latched cost map from a cache that needs timestamps"
+                );
+            }
+        }
+        Ok(settings)
     }
 
     /// The naming part (convention, domain, namespace).
