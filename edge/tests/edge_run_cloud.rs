@@ -129,10 +129,7 @@ async fn cloud_reports_become_hazard_cost() {
 
 /// Waits for a status from the (re)started edge: its token can be seen before its
 /// publishers know this test's subscriptions, and a single frame's map would be lost.
-async fn wait_for_publications(
-    statuses: &mut UnboundedReceiver<Vec<u8>>,
-    edge: &Spawned,
-) {
+async fn wait_for_publications(statuses: &mut UnboundedReceiver<Vec<u8>>, edge: &Spawned) {
     drain(statuses);
     wait_for(statuses, Duration::from_secs(5), decode_status, |_| true)
         .await

@@ -75,8 +75,9 @@ impl EdgeNode {
         let decoded = self.clock.now();
         self.robot_clock.anchor(stamp, arrived);
         // The core runs on robot time: `now` is the frame's own stamp.
+        let result = self.core.on_frame(frame, stamp);
         self.record.frame(frame, stamp);
-        let Ok(output) = self.core.on_frame(frame, stamp) else {
+        let Ok(output) = result else {
             // The core counted and logged it.
             return;
         };

@@ -55,7 +55,9 @@ impl RecordHook {
         self.recorder.as_mut()
     }
 
-    /// Before `core.on_frame(frame, t)`.
+    /// After `core.on_frame(frame, t)` returns, whatever it returned, and before the next
+    /// input: the writer then encodes the frame while the loop waits for the next one,
+    /// not while the core works on this one.
     pub fn frame(&mut self, frame: &RgbdFrame, t: f64) {
         if let Some(r) = &mut self.recorder {
             r.input(ReplayInput::Frame { t, frame: Box::new(frame.clone()) });

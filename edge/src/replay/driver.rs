@@ -100,10 +100,10 @@ where
                 stats.last_t = Some(t);
                 let p = frame.header.base_in_world.translation;
                 stats.trajectory.push((p[0], p[1]));
-                rec.frame(&frame, t);
                 let start = Instant::now();
                 let result = core.on_frame(&frame, t);
                 stats.frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
+                rec.frame(&frame, t);
                 match result {
                     Ok(out) => {
                         rec.after_frame(core, t, &out);

@@ -299,8 +299,9 @@ pub fn run_once(
             believed = crate::geom::Vec2::new(bx, by);
             frame.header.stamp = t;
             seq += 1;
+            let result = core.on_frame(&frame, t);
             rec.frame(&frame, t);
-            let out = core.on_frame(&frame, t)?;
+            let out = result?;
             rec.after_frame(&core, t, &out);
             stepper.apply_command(out.cmd, t);
             if let Some(keyframe) = out.keyframe {

@@ -121,12 +121,11 @@ pub fn timed_pass(
             annotations: vec![],
         };
         let t = Instant::now();
-        rec.frame(&frame, 0.1 * f as f64);
-        let handed = t.elapsed();
         let out = core.on_frame(&frame, 0.1 * f as f64)?;
         let after = Instant::now();
+        rec.frame(&frame, 0.1 * f as f64);
         rec.after_frame(&core, 0.1 * f as f64, &out);
-        let handoff_ms = (handed + after.elapsed()).as_secs_f64() * 1e3;
+        let handoff_ms = after.elapsed().as_secs_f64() * 1e3;
         let ms = t.elapsed().as_secs_f64() * 1e3;
         if f < warmup {
             continue;
