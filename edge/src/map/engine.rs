@@ -9,6 +9,7 @@ use super::error::MapError;
 use super::experience::{EventGaussian, ExperienceLayer};
 use super::grid::{CellRect, GridGeometry, dense, shift_grid};
 use super::hazard::{HazardLayer, LabelTable};
+use super::hazard_memory::HazardMemory;
 use super::inflation::Inflation;
 use super::masks::HazardMasks;
 use super::obstacle::{ObstacleLayer, walk_ray};
@@ -39,6 +40,8 @@ pub struct CostMapEngine {
     geometry: GridGeometry,
     obstacle: ObstacleLayer,
     hazard: HazardLayer,
+    /// Accepted hazard cells the window has left, by world cell.
+    memory: HazardMemory,
     experience: ExperienceLayer,
     labels: LabelTable,
     propagator: Propagator,
@@ -105,6 +108,7 @@ impl CostMapEngine {
             reach,
             obstacle: ObstacleLayer::new(n),
             hazard: HazardLayer::new(n),
+            memory: HazardMemory::default(),
             experience: ExperienceLayer::new(n, config.experience.truncation_sigmas),
             labels: LabelTable::default(),
             hazard_cost: dense(n, 0.0),
@@ -427,6 +431,7 @@ impl CostMapEngine {
     pub fn rescore_label(&mut self, label: &str, anxiety: Anxiety) -> CellRect {
         let Some(id) = self.labels.get(label) else { return CellRect::default() };
         let changed = self.hazard.rescore_label(self.geometry.width, id, anxiety);
+        self.memory.rescore_label(id, anxiety);
         self.refresh(changed, CellRect::default());
         changed
     }
@@ -502,6 +507,8 @@ impl CostMapEngine {
 
     /// Shifts the window by `(dx, dy)` cells (new cell (x, y) = old cell (x+dx, y+dy)).
     pub fn shift(&mut self, dx: i64, dy: i64) {
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        self.memory.keep_leaving(&self.hazard, w, h, dx, dy);
         let g = &mut self.geometry;
         g.origin_x += dx as f64 * g.resolution;
         g.origin_y += dy as f64 * g.resolution;
@@ -520,6 +527,8 @@ impl CostMapEngine {
         shift_grid(&mut z.pending, w, h, dx, dy, 0);
         shift_grid(&mut z.pending_label, w, h, dx, dy, super::hazard::NO_LABEL);
         shift_grid(&mut z.misses, w, h, dx, dy, 0);
+        let exposed = exposed_strips(w, h, dx, dy);
+        self.memory.restore_exposed(&mut self.hazard, w, &exposed);
         shift_grid(&mut self.experience.value, w, h, dx, dy, 0.0);
         shift_grid(&mut self.hazard_cost, w, h, dx, dy, 0.0);
         shift_grid(&mut self.fused, w, h, dx, dy, 0.0);
@@ -536,7 +545,6 @@ impl CostMapEngine {
         self.recentered = true;
         self.pending_shift = (self.pending_shift.0 + dx, self.pending_shift.1 + dy);
         let r = self.propagator.max_radius();
-        let exposed = exposed_strips(w, h, dx, dy);
         for rect in &exposed {
             self.experience.rasterize(&self.geometry, *rect);
             self.sample_prior(*rect);

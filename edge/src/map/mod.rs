@@ -12,6 +12,7 @@ pub mod experience;
 pub mod export;
 pub mod grid;
 pub mod hazard;
+pub mod hazard_memory;
 pub mod inflation;
 pub mod masks;
 pub mod obstacle;
