@@ -134,6 +134,8 @@ proptest! {
             engine.labels_mut().intern("chair"),
         ];
         // Hazard cells keyed by global cell coordinates; `offset` = window origin in cells.
+        // Cells the window leaves are remembered and come back with it: only the cells
+        // inside the window are seen by its cost.
         let mut hazards: HashMap<(i64, i64), (u8, u16)> = HashMap::new();
         let mut offset = (0i64, 0i64);
         for op in &ops {
@@ -168,16 +170,17 @@ proptest! {
                 Op::Shift(dx, dy) => {
                     engine.shift(*dx, *dy);
                     offset = (offset.0 + dx, offset.1 + dy);
-                    hazards.retain(|&(gx, gy), _| {
-                        let (x, y) = (gx - offset.0, gy - offset.1);
-                        x >= 0 && y >= 0 && x < width as i64 && y < height as i64
-                    });
                 }
                 Op::Rebuild => {
                     engine.rebuild();
                 }
             }
-            let levels: HashMap<(i64, i64), u8> = hazards.iter().map(|(k, v)| (*k, v.0)).collect();
+            let in_window = |&(gx, gy): &(i64, i64)| {
+                let (x, y) = (gx - offset.0, gy - offset.1);
+                x >= 0 && y >= 0 && x < width as i64 && y < height as i64
+            };
+            let levels: HashMap<(i64, i64), u8> =
+                hazards.iter().filter(|(k, _)| in_window(k)).map(|(k, v)| (*k, v.0)).collect();
             let expect = brute_force(width, height, resolution, &levels, offset, &method, truncation);
             let under_footprint = brute_force_footprint(width, height, resolution, &levels, offset, &method, truncation, 0.3);
             let planning = engine.planning_cost();

@@ -234,15 +234,21 @@ proptest! {
                 Op::Shift(dx, dy) => {
                     engine.shift(*dx, *dy);
                     offset = (offset.0 + dx, offset.1 + dy);
-                    hazards.retain(|&(gx, gy), _| in_window(gx - offset.0, gy - offset.1));
                 }
                 Op::Rebuild => {
                     engine.rebuild();
                 }
             }
-            let reach = brute_reach(&hazards, &reported, resolution, max_reach_m);
-            let expect = brute_cost(width, height, resolution, &hazards, &reach, offset, sigmas, 0.0);
-            let touched = brute_cost(width, height, resolution, &hazards, &reach, offset, sigmas, FOOTPRINT_M);
+            // Cells the window left are remembered and come back with it; its cost and
+            // reach see only the cells inside it.
+            let visible: Hazards = hazards
+                .iter()
+                .filter(|&(&(gx, gy), _)| in_window(gx - offset.0, gy - offset.1))
+                .map(|(k, v)| (*k, *v))
+                .collect();
+            let reach = brute_reach(&visible, &reported, resolution, max_reach_m);
+            let expect = brute_cost(width, height, resolution, &visible, &reach, offset, sigmas, 0.0);
+            let touched = brute_cost(width, height, resolution, &visible, &reach, offset, sigmas, FOOTPRINT_M);
             let (got, planning) = (engine.hazard_cost(), engine.planning_cost());
             for i in 0..width * height {
                 prop_assert!((f64::from(got[i]) - expect[i]).abs() <= 1e-5,
