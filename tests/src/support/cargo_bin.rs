@@ -18,11 +18,19 @@ pub fn cargo_bin(package: &str, bin: &str) -> PathBuf {
     let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let out = Command::new(cargo)
+    let mut command = Command::new(cargo);
+    command
         .args(["test", "--workspace", "--no-run", "--message-format=json"])
-        .current_dir(workspace)
-        .output()
-        .expect("cargo runs");
+        .current_dir(workspace);
+    // The variables cargo set for this test would reach the build scripts of the nested
+    // build; some scripts watch them (ring watches `CARGO_PKG_NAME` and
+    // `CARGO_MANIFEST_DIR`) and would rebuild everything above them.
+    for (name, _) in std::env::vars_os() {
+        if name.to_str().is_some_and(is_set_by_cargo_for_a_crate) {
+            command.env_remove(&name);
+        }
+    }
+    let out = command.output().expect("cargo runs");
     assert!(out.status.success(), "building {bin}: {}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8_lossy(&out.stdout)
         .lines()
@@ -45,4 +53,21 @@ fn names_package(id: &str, package: &str) -> bool {
         None => id.split(' ').next().unwrap_or(id),
     };
     name == package
+}
+
+/// Whether cargo sets `name` for the crate or test it runs (not a user's setting such as
+/// `CARGO_HOME` or `CARGO_TARGET_DIR`).
+fn is_set_by_cargo_for_a_crate(name: &str) -> bool {
+    const EXACT: [&str; 9] = [
+        "CARGO_MANIFEST_DIR",
+        "CARGO_MANIFEST_PATH",
+        "CARGO_CRATE_NAME",
+        "CARGO_BIN_NAME",
+        "CARGO_PRIMARY_PACKAGE",
+        "CARGO_TARGET_TMPDIR",
+        "CARGO_RUSTC_CURRENT_DIR",
+        "CARGO_MAKEFLAGS",
+        "OUT_DIR",
+    ];
+    EXACT.contains(&name) || name.starts_with("CARGO_PKG_") || name.starts_with("CARGO_BIN_EXE_")
 }
