@@ -508,7 +508,8 @@ impl CostMapEngine {
     /// Shifts the window by `(dx, dy)` cells (new cell (x, y) = old cell (x+dx, y+dy)).
     pub fn shift(&mut self, dx: i64, dy: i64) {
         let (w, h) = (self.geometry.width, self.geometry.height);
-        self.memory.keep_leaving(&self.hazard, w, h, dx, dy);
+        // The cells a move takes out are those the opposite move would expose.
+        self.memory.keep_leaving(&self.hazard, w, &exposed_strips(w, h, -dx, -dy), (dx, dy));
         let g = &mut self.geometry;
         g.origin_x += dx as f64 * g.resolution;
         g.origin_y += dy as f64 * g.resolution;
@@ -688,4 +689,36 @@ fn shift_dirty_bands(w: usize, h: usize, dx: i64, dy: i64, r: usize) -> Vec<Cell
     }
     out.retain(|r| !r.is_empty());
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The opposite move's exposed strips are exactly the old cells that leave the window
+    /// (brute force: old cells whose new coordinates fall outside it).
+    #[test]
+    fn the_opposite_moves_exposed_strips_are_the_cells_that_leave() {
+        let (w, h) = (7usize, 6usize);
+        for (dx, dy) in
+            [(0, 0), (3, 0), (-2, 0), (0, 4), (0, -1), (2, -3), (-5, 5), (9, 1), (-1, -9)]
+        {
+            let mut got: Vec<(usize, usize)> = exposed_strips(w, h, -dx, -dy)
+                .iter()
+                .flat_map(|r| (r.y0..r.y1).flat_map(move |y| (r.x0..r.x1).map(move |x| (x, y))))
+                .collect();
+            got.sort_by_key(|&(x, y)| (y, x));
+            got.dedup();
+            let mut leaving = Vec::new();
+            for y in 0..h {
+                for x in 0..w {
+                    let (nx, ny) = (x as i64 - dx, y as i64 - dy);
+                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                        leaving.push((x, y));
+                    }
+                }
+            }
+            assert_eq!(got, leaving, "shift ({dx}, {dy})");
+        }
+    }
 }

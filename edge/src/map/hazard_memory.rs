@@ -38,9 +38,16 @@ impl HazardMemory {
     }
 
     /// Before the window moves by `(dx, dy)` cells (new cell (x, y) = old (x+dx, y+dy)):
-    /// keeps the accepted hazard cells of `hazard` that leave a `w x h` window.
-    pub fn keep_leaving(&mut self, hazard: &HazardLayer, w: usize, h: usize, dx: i64, dy: i64) {
-        for rect in leaving_strips(w, h, dx, dy) {
+    /// keeps the accepted hazard cells of `hazard` (`w` wide) inside `leaving`, the old
+    /// window's cells that the move takes out of it.
+    pub fn keep_leaving(
+        &mut self,
+        hazard: &HazardLayer,
+        w: usize,
+        leaving: &[CellRect],
+        (dx, dy): (i64, i64),
+    ) {
+        for rect in leaving {
             for y in rect.y0..rect.y1 {
                 for x in rect.x0..rect.x1 {
                     let c = y * w + x;
@@ -84,66 +91,6 @@ impl HazardMemory {
             if *lab == label {
                 *l = level;
             }
-        }
-    }
-
-    /// Forgets every remembered cell (the window's hazards were cleared).
-    pub fn clear(&mut self) {
-        self.cells.clear();
-    }
-}
-
-/// Old-window rectangles of the cells a `w x h` window loses when it moves by `(dx, dy)`.
-fn leaving_strips(w: usize, h: usize, dx: i64, dy: i64) -> Vec<CellRect> {
-    let (wi, hi) = (w as i64, h as i64);
-    if dx.abs() >= wi || dy.abs() >= hi {
-        return vec![CellRect::new(0, 0, w, h)];
-    }
-    let mut out = Vec::new();
-    if dx > 0 {
-        out.push(CellRect::new(0, 0, dx as usize, h));
-    } else if dx < 0 {
-        out.push(CellRect::new((wi + dx) as usize, 0, w, h));
-    }
-    if dy > 0 {
-        out.push(CellRect::new(0, 0, w, dy as usize));
-    } else if dy < 0 {
-        out.push(CellRect::new(0, (hi + dy) as usize, w, h));
-    }
-    out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Brute force: old cells whose new coordinates fall outside the window.
-    fn leaving_brute(w: usize, h: usize, dx: i64, dy: i64) -> Vec<(usize, usize)> {
-        let mut out = Vec::new();
-        for y in 0..h {
-            for x in 0..w {
-                let (nx, ny) = (x as i64 - dx, y as i64 - dy);
-                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
-                    out.push((x, y));
-                }
-            }
-        }
-        out
-    }
-
-    #[test]
-    fn leaving_strips_cover_exactly_the_cells_that_leave() {
-        for (dx, dy) in
-            [(0, 0), (3, 0), (-2, 0), (0, 4), (0, -1), (2, -3), (-5, 5), (9, 1), (-1, -9)]
-        {
-            let (w, h) = (7, 6);
-            let mut got: Vec<(usize, usize)> = leaving_strips(w, h, dx, dy)
-                .iter()
-                .flat_map(|r| (r.y0..r.y1).flat_map(move |y| (r.x0..r.x1).map(move |x| (x, y))))
-                .collect();
-            got.sort_by_key(|&(x, y)| (y, x));
-            got.dedup();
-            assert_eq!(got, leaving_brute(w, h, dx, dy), "shift ({dx}, {dy})");
         }
     }
 }
