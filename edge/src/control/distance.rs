@@ -51,8 +51,60 @@ pub fn bounded_nearest_payload(
     }
 }
 
+/// [`transform_in`] compiled for AVX2 when the CPU has it (the same bits either way: the
+/// column pass is element-wise adds, compares and selects).
 #[allow(clippy::too_many_arguments)]
 fn transform<const PAYLOAD: bool>(
+    seeds: &[bool],
+    payload: &[f32],
+    out_w: usize,
+    out_h: usize,
+    range: usize,
+    scratch: &mut DistanceScratch,
+    out: &mut [f32],
+    out_payload: &mut [f32],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above), the only requirement of a
+            // `target_feature` function.
+            return unsafe {
+                transform_avx2::<PAYLOAD>(
+                    seeds,
+                    payload,
+                    out_w,
+                    out_h,
+                    range,
+                    scratch,
+                    out,
+                    out_payload,
+                )
+            };
+        }
+    }
+    transform_in::<PAYLOAD>(seeds, payload, out_w, out_h, range, scratch, out, out_payload)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn transform_avx2<const PAYLOAD: bool>(
+    seeds: &[bool],
+    payload: &[f32],
+    out_w: usize,
+    out_h: usize,
+    range: usize,
+    scratch: &mut DistanceScratch,
+    out: &mut [f32],
+    out_payload: &mut [f32],
+) {
+    transform_in::<PAYLOAD>(seeds, payload, out_w, out_h, range, scratch, out, out_payload)
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn transform_in<const PAYLOAD: bool>(
     seeds: &[bool],
     payload: &[f32],
     out_w: usize,
@@ -138,11 +190,11 @@ fn transform<const PAYLOAD: bool>(
                 let rp = &row_payload[(y + k) * out_w..(y + k + 1) * out_w];
                 let op = &mut out_payload[y * out_w..(y + 1) * out_w];
                 for ((o, op), (&g, &p)) in o.iter_mut().zip(op.iter_mut()).zip(r.iter().zip(rp)) {
+                    // Selects, not a branch, so the columns vectorise.
                     let cand = g + dy2;
-                    if cand < *o {
-                        *o = cand;
-                        *op = p;
-                    }
+                    let better = cand < *o;
+                    *o = if better { cand } else { *o };
+                    *op = if better { p } else { *op };
                 }
             } else {
                 for (o, &g) in o.iter_mut().zip(r) {

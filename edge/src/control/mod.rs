@@ -11,6 +11,8 @@ pub mod fields;
 pub mod model;
 pub mod mppi;
 pub mod noise;
+#[cfg(target_arch = "x86_64")]
+mod noise_avx2;
 pub mod path;
 mod rollout;
 mod rollout_scalar;

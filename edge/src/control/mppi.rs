@@ -10,7 +10,7 @@ use super::critics::{CriticCosts, FieldWeights, evaluate_sequence};
 use super::error::ControlError;
 use super::fields::{CostGridRef, CriticFields, FieldParams, PathSeeder};
 use super::model::{ChannelBounds, Command, Pose, RobotState, clamp_to_box, limit_command};
-use super::noise::{CHUNK_SAMPLES, chunk_rng};
+use super::noise::{CHUNK_SAMPLES, NoiseKey, chunk_key};
 use super::path::{project, rasterize, validate_path};
 use super::rollout::{RolloutKernel, RolloutPlan, fused_chunk};
 use super::rollout_scalar;
@@ -274,8 +274,8 @@ impl Mppi {
         let fields = &self.fields;
         let kernel = self.kernel;
         let work = |(chunk, ((controls, costs), hits)): ChunkWork<'_>| {
-            let mut rng = chunk_rng(seed, iteration, chunk as u64);
-            rollout_chunk(kernel, &plan, fields, &mut rng, controls, costs, hits);
+            let key = chunk_key(seed, iteration, chunk as u64);
+            rollout_chunk(kernel, &plan, fields, key, controls, costs, hits);
         };
         if cfg.threads == 1 {
             let controls = self.controls.chunks_mut(CHUNK_SAMPLES * per_sample);
@@ -406,15 +406,15 @@ fn rollout_chunk(
     kernel: RolloutKernel,
     plan: &RolloutPlan<'_>,
     fields: &CriticFields,
-    rng: &mut rand::rngs::SmallRng,
+    key: NoiseKey,
     controls: &mut [f32],
     costs: &mut [f32],
     collisions: &mut [u32],
 ) {
     match kernel {
-        RolloutKernel::Fused => fused_chunk(plan, fields, rng, controls, costs, collisions),
+        RolloutKernel::Fused => fused_chunk(plan, fields, key, controls, costs, collisions),
         RolloutKernel::Scalar => {
-            rollout_scalar::rollout_chunk(plan, fields, rng, controls, costs, collisions)
+            rollout_scalar::rollout_chunk(plan, fields, key, controls, costs, collisions)
         }
     }
 }

@@ -1,16 +1,16 @@
 //! The hot loop: for each sample of a chunk, draw Gaussian noise, bound the perturbed
 //! controls by the velocity box and the acceleration step, integrate the model and
 //! accumulate every critic, writing the bounded controls and the total cost in place.
-//! Eight samples advance together (structure of arrays), compiled for AVX2 when the CPU
-//! has it; `rollout_scalar` is the same arithmetic one sample at a time.
+//! Eight samples advance together (structure of arrays), in AVX2 registers when the CPU
+//! has it (`rollout_avx2`, `noise_avx2`); `rollout_scalar` is the same arithmetic one
+//! sample at a time.
 
 use lac_shared::geometry::wrapped_angle_magnitude_f32;
-use rand::rngs::SmallRng;
 use serde::{Deserialize, Serialize};
 
 use super::fields::CriticFields;
 use super::model::{ChannelBounds, rotate_small};
-use super::noise::{BLOCK_SAMPLES, NoiseWindow, WINDOW_PERIODS};
+use super::noise::{BLOCK_SAMPLES, NoiseKey, normals};
 
 /// Which implementation of the rollouts a controller runs. Both give bit-identical
 /// controls and costs; the scalar one is the readable statement of the arithmetic and the
@@ -100,7 +100,7 @@ pub(crate) fn bound_lane(want: f32, prev: f32, lo: f32, hi: f32, step: f32) -> f
 pub(crate) fn fused_chunk(
     plan: &RolloutPlan<'_>,
     fields: &CriticFields,
-    rng: &mut SmallRng,
+    key: NoiseKey,
     controls: &mut [f32],
     costs: &mut [f32],
     collisions: &mut [u32],
@@ -110,48 +110,63 @@ pub(crate) fn fused_chunk(
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2 (checked just above), the only requirement of a
             // `target_feature` function.
-            return unsafe { fused_chunk_avx2(plan, fields, rng, controls, costs, collisions) };
+            return unsafe { fused_chunk_avx2(plan, fields, key, controls, costs, collisions) };
         }
     }
-    fused_chunk_portable(plan, fields, rng, controls, costs, collisions)
+    fused_chunk_portable(plan, fields, key, controls, costs, collisions)
 }
 
-/// The portable loop compiled with 256-bit vectors (one register per eight lanes). No
-/// FMA: the results stay bit-identical to the portable build.
+/// The blocks in AVX2 registers (`rollout_avx2`). No FMA: the results stay
+/// bit-identical to the portable build.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn fused_chunk_avx2(
     plan: &RolloutPlan<'_>,
     fields: &CriticFields,
-    rng: &mut SmallRng,
-    controls: &mut [f32],
-    costs: &mut [f32],
-    collisions: &mut [u32],
-) {
-    fused_chunk_portable(plan, fields, rng, controls, costs, collisions)
-}
-
-#[inline(always)]
-fn fused_chunk_portable(
-    plan: &RolloutPlan<'_>,
-    fields: &CriticFields,
-    rng: &mut SmallRng,
+    key: NoiseKey,
     controls: &mut [f32],
     costs: &mut [f32],
     collisions: &mut [u32],
 ) {
     let view = FieldView::new(fields);
     let per_sample = plan.steps * if plan.holonomic { 3 } else { 2 };
-    let mut noise = NoiseWindow::new();
-    for ((ctrl, cost), hits) in controls
+    for (block, ((ctrl, cost), hits)) in controls
         .chunks_mut(LANES * per_sample)
         .zip(costs.chunks_mut(LANES))
         .zip(collisions.chunks_mut(LANES))
+        .enumerate()
     {
+        let first = block * LANES;
         if plan.holonomic {
-            fused_block::<true>(plan, &view, rng, &mut noise, ctrl, cost, hits)
+            avx2::block::<true>(plan, &view, key, first, ctrl, cost, hits)
         } else {
-            fused_block::<false>(plan, &view, rng, &mut noise, ctrl, cost, hits)
+            avx2::block::<false>(plan, &view, key, first, ctrl, cost, hits)
+        }
+    }
+}
+
+#[inline(always)]
+fn fused_chunk_portable(
+    plan: &RolloutPlan<'_>,
+    fields: &CriticFields,
+    key: NoiseKey,
+    controls: &mut [f32],
+    costs: &mut [f32],
+    collisions: &mut [u32],
+) {
+    let view = FieldView::new(fields);
+    let per_sample = plan.steps * if plan.holonomic { 3 } else { 2 };
+    for (block, ((ctrl, cost), hits)) in controls
+        .chunks_mut(LANES * per_sample)
+        .zip(costs.chunks_mut(LANES))
+        .zip(collisions.chunks_mut(LANES))
+        .enumerate()
+    {
+        let first = block * LANES;
+        if plan.holonomic {
+            fused_block::<true>(plan, &view, key, first, ctrl, cost, hits)
+        } else {
+            fused_block::<false>(plan, &view, key, first, ctrl, cost, hits)
         }
     }
 }
@@ -269,14 +284,14 @@ impl<'a> FieldView<'a> {
     }
 }
 
-/// Up to `LANES` samples at once (`costs.len()` of them; missing lanes are computed and
-/// dropped so the noise stream does not depend on the block's fill).
+/// Up to `LANES` samples at once, samples `first..` of the chunk (`costs.len()` of them;
+/// missing lanes are computed and dropped).
 #[inline(always)]
 fn fused_block<const HOLO: bool>(
     plan: &RolloutPlan<'_>,
     f: &FieldView<'_>,
-    rng: &mut SmallRng,
-    noise: &mut NoiseWindow,
+    key: NoiseKey,
+    first: usize,
     controls: &mut [f32],
     costs: &mut [f32],
     collisions: &mut [u32],
@@ -305,11 +320,10 @@ fn fused_block<const HOLO: bool>(
     let hold = plan.noise_hold;
     let periods = plan.steps.div_ceil(hold);
     for period in 0..periods {
-        let slot = period % WINDOW_PERIODS;
-        if slot == 0 {
-            noise.draw(rng, HOLO, (periods - period).min(WINDOW_PERIODS));
+        let (mut nv, mut nvy, mut nw) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
+        for l in 0..L {
+            [nv[l], nvy[l], nw[l]] = normals(key, first + l, period, HOLO);
         }
-        let [nv, nvy, nw] = noise.draws[slot];
         for t in period * hold..((period + 1) * hold).min(plan.steps) {
             let u = plan.nominal[t];
             // Per-step constants of the control-cost term.
@@ -437,6 +451,10 @@ pub(crate) fn total_cost(plan: &RolloutPlan<'_>, k: CostTerms) -> f32 {
         + plan.forward_weight * k.fwd
         + k.gamma
 }
+
+#[cfg(target_arch = "x86_64")]
+#[path = "rollout_avx2.rs"]
+mod avx2;
 
 #[cfg(test)]
 #[path = "rollout_tests.rs"]

@@ -1,13 +1,12 @@
 //! The rollouts one sample at a time: the arithmetic of the fused kernel written out per
-//! sample (same operations in the same order, so the same bits), reading the noise stream
-//! in the same block order. The baseline the fused kernel is tested and measured against.
+//! sample (same operations in the same order, so the same bits), with each draw taken from
+//! the scalar noise stream. The baseline the fused kernel is tested and measured against.
 
 use lac_shared::geometry::wrapped_angle_magnitude_f32;
-use rand::rngs::SmallRng;
 
 use super::fields::CriticFields;
 use super::model::rotate_small;
-use super::noise::{BLOCK_SAMPLES, NoiseWindow, WINDOW_PERIODS};
+use super::noise::{NoiseKey, normals};
 use super::rollout::{CostTerms, RolloutPlan, bound_lane, dist, fmax, total_cost};
 
 /// Where one sample is and what it has accumulated so far.
@@ -123,53 +122,35 @@ impl SampleState {
     }
 }
 
-/// As the fused kernel's `rollout_chunk`: every sample of one chunk, block by block.
+/// As the fused kernel: every sample of one chunk, one after the other.
 pub(crate) fn rollout_chunk(
     plan: &RolloutPlan<'_>,
     fields: &CriticFields,
-    rng: &mut SmallRng,
+    key: NoiseKey,
     controls: &mut [f32],
     costs: &mut [f32],
     collisions: &mut [u32],
 ) {
     let c = if plan.holonomic { 3 } else { 2 };
-    let per_sample = plan.steps * c;
     let hold = plan.noise_hold;
     let periods = plan.steps.div_ceil(hold);
-    let mut noise = NoiseWindow::new();
-    for ((ctrl, cost), hits) in controls
-        .chunks_mut(BLOCK_SAMPLES * per_sample)
-        .zip(costs.chunks_mut(BLOCK_SAMPLES))
-        .zip(collisions.chunks_mut(BLOCK_SAMPLES))
-    {
-        let mut samples = [SampleState::start(plan); BLOCK_SAMPLES];
-        // The stream is read a window of hold periods at a time, for all the block's
-        // samples (also those a short block leaves out).
-        for first in (0..periods).step_by(WINDOW_PERIODS) {
-            let count = (periods - first).min(WINDOW_PERIODS);
-            noise.draw(rng, plan.holonomic, count);
-            for (l, (sample, seq)) in
-                samples.iter_mut().zip(ctrl.chunks_mut(per_sample)).enumerate()
-            {
-                for period in first..first + count {
-                    let d = &noise.draws[period - first];
-                    let held = [d[0][l], d[1][l], d[2][l]];
-                    for t in period * hold..((period + 1) * hold).min(plan.steps) {
-                        let [v, vy, w] = sample.step(plan, fields, t, held);
-                        let o = t * c;
-                        seq[o] = v;
-                        if plan.holonomic {
-                            seq[o + 1] = vy;
-                            seq[o + 2] = w;
-                        } else {
-                            seq[o + 1] = w;
-                        }
-                    }
+    let sequences = controls.chunks_mut(plan.steps * c);
+    for (s, ((seq, cost), hits)) in sequences.zip(costs.iter_mut()).zip(collisions).enumerate() {
+        let mut sample = SampleState::start(plan);
+        for period in 0..periods {
+            let held = normals(key, s, period, plan.holonomic);
+            for t in period * hold..((period + 1) * hold).min(plan.steps) {
+                let [v, vy, w] = sample.step(plan, fields, t, held);
+                let o = t * c;
+                seq[o] = v;
+                if plan.holonomic {
+                    seq[o + 1] = vy;
+                    seq[o + 2] = w;
+                } else {
+                    seq[o + 1] = w;
                 }
             }
         }
-        for ((sample, cost), hit) in samples.into_iter().zip(cost.iter_mut()).zip(hits.iter_mut()) {
-            (*cost, *hit) = sample.cost(plan, fields);
-        }
+        (*cost, *hits) = sample.cost(plan, fields);
     }
 }

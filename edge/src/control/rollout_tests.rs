@@ -4,6 +4,8 @@
 
 use rand::{Rng, SeedableRng, rngs::SmallRng};
 
+use crate::control::noise::{CHUNK_SAMPLES, chunk_key};
+
 use super::*;
 use crate::control::model::{AccelLimits, MotionModel, VelocityLimits};
 use crate::control::rollout_scalar;
@@ -94,14 +96,13 @@ fn run(
     fields: &CriticFields,
     samples: usize,
     seed: u64,
-    kernel: impl Fn(&RolloutPlan<'_>, &CriticFields, &mut SmallRng, &mut [f32], &mut [f32], &mut [u32]),
+    kernel: impl Fn(&RolloutPlan<'_>, &CriticFields, NoiseKey, &mut [f32], &mut [f32], &mut [u32]),
 ) -> ChunkResult {
     let c = if plan.holonomic { 3 } else { 2 };
     let mut controls = vec![f32::NAN; samples * plan.steps * c];
     let mut costs = vec![f32::NAN; samples];
     let mut collisions = vec![u32::MAX; samples];
-    let mut rng = SmallRng::seed_from_u64(seed);
-    kernel(plan, fields, &mut rng, &mut controls, &mut costs, &mut collisions);
+    kernel(plan, fields, chunk_key(seed, 0, 1), &mut controls, &mut costs, &mut collisions);
     let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     (bits(&controls), bits(&costs), collisions)
 }
@@ -114,7 +115,7 @@ fn fused_kernel_matches_the_scalar_kernel_bit_for_bit() {
     for case in 0..300 {
         let fields = random_fields(&mut rng);
         let plan = random_plan(&mut rng, &fields, &mut nominal);
-        let samples = rng.random_range(1..=40);
+        let samples = rng.random_range(1..=CHUNK_SAMPLES);
         let seed = rng.random();
         let scalar = run(&plan, &fields, samples, seed, rollout_scalar::rollout_chunk);
         let portable = run(&plan, &fields, samples, seed, fused_chunk_portable);
