@@ -60,6 +60,34 @@ fn rotate(c: __m256, s: __m256, a: __m256) -> (__m256, __m256) {
     (sub(mul(c, ca), mul(s, sa)), add(mul(s, ca), mul(c, sa)))
 }
 
+/// Writes each lane's `(v, w)` at step `t` of its sequence (`out + lane * per_sample + 2 t`),
+/// two lanes per 128-bit half, as 64-bit stores.
+///
+/// # Safety
+/// `out` must be valid for writes of eight sequences of `per_sample >= 2 (t + 1)` values.
+#[inline]
+#[target_feature(enable = "avx2")]
+unsafe fn store_pairs(out: *mut f32, per_sample: usize, t: usize, v: __m256, w: __m256) {
+    // v0 w0 v1 w1 | v4 w4 v5 w5 and v2 w2 v3 w3 | v6 w6 v7 w7.
+    let (lo, hi) = (_mm256_unpacklo_ps(v, w), _mm256_unpackhi_ps(v, w));
+    let halves = [
+        _mm256_castps256_ps128(lo),
+        _mm256_castps256_ps128(hi),
+        _mm256_extractf128_ps::<1>(lo),
+        _mm256_extractf128_ps::<1>(hi),
+    ];
+    for (k, h) in halves.into_iter().enumerate() {
+        let d = _mm_castps_pd(h);
+        let (first, second) = (_mm_cvtsd_f64(d), _mm_cvtsd_f64(_mm_unpackhi_pd(d, d)));
+        // SAFETY: lanes `2k` and `2k + 1` are below eight, `2 t + 1 < per_sample`.
+        unsafe {
+            let p = out.add(2 * k * per_sample + 2 * t);
+            std::ptr::write_unaligned(p.cast::<f64>(), first);
+            std::ptr::write_unaligned(p.add(per_sample).cast::<f64>(), second);
+        }
+    }
+}
+
 /// Up to eight samples at once, samples `first..` of the chunk, as `fused_block`.
 #[target_feature(enable = "avx2")]
 pub(super) fn block<const HOLO: bool>(
@@ -75,6 +103,7 @@ pub(super) fn block<const HOLO: bool>(
     let c = if HOLO { 3 } else { 2 };
     let per_sample = plan.steps * c;
     let n = costs.len().min(LANES);
+    let full = n == LANES && controls.len() >= LANES * per_sample;
     let b = &plan.bounds;
     let (sd, gs, inv) = (plan.noise_std, plan.gamma_scale, plan.inv_step);
     let dt = set(plan.dt);
@@ -143,15 +172,20 @@ pub(super) fn block<const HOLO: bool>(
             } else {
                 (cs, sn) = rotate(cs, sn, wdt);
             }
-            let (va, vya, wa) = (lanes(v), lanes(vy), lanes(w));
-            for l in 0..n {
-                let o = l * per_sample + t * c;
-                controls[o] = va[l];
-                if HOLO {
-                    controls[o + 1] = vya[l];
-                    controls[o + 2] = wa[l];
-                } else {
-                    controls[o + 1] = wa[l];
+            if !HOLO && full {
+                // SAFETY: `full`: `controls` holds eight sequences of `per_sample` values.
+                unsafe { store_pairs(controls.as_mut_ptr(), per_sample, t, v, w) };
+            } else {
+                let (va, vya, wa) = (lanes(v), lanes(vy), lanes(w));
+                for l in 0..n {
+                    let o = l * per_sample + t * c;
+                    controls[o] = va[l];
+                    if HOLO {
+                        controls[o + 1] = vya[l];
+                        controls[o + 2] = wa[l];
+                    } else {
+                        controls[o + 1] = wa[l];
+                    }
                 }
             }
 
@@ -190,8 +224,9 @@ pub(super) fn block<const HOLO: bool>(
                 let ix = int_lanes(idx);
                 let quad = |l: usize| {
                     let p = stage_ptr.add(ix[l] as usize);
-                    let low = _mm_castpd_ps(_mm_load_sd(p.cast()));
-                    _mm_castpd_ps(_mm_loadh_pd(_mm_castps_pd(low), p.add(w_us).cast()))
+                    let low = std::ptr::read_unaligned(p.cast::<f64>());
+                    let high = std::ptr::read_unaligned(p.add(w_us).cast::<f64>());
+                    _mm_castpd_ps(_mm_set_pd(high, low))
                 };
                 let (r0, r1) =
                     (_mm256_set_m128(quad(4), quad(0)), _mm256_set_m128(quad(5), quad(1)));
