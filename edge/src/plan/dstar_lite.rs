@@ -19,6 +19,7 @@ use super::forward::ForwardSearch;
 use super::goal_bounds::GoalBounds;
 use super::graph::NO_CELL;
 use super::queue::{Key, KeyQueue};
+use super::values::Values;
 use super::{CostGraph, PlanError, PlannerConfig};
 use crate::map::{CellRect, GridGeometry};
 
@@ -66,8 +67,8 @@ impl PlanOutcome {
 #[derive(Debug, Clone)]
 pub struct DStarLite {
     pub(super) graph: CostGraph,
-    pub(super) g: Vec<f64>,
-    pub(super) rhs: Vec<f64>,
+    /// `g` and `rhs` of every cell.
+    pub(super) values: Vec<Values>,
     pub(super) queue: KeyQueue,
     pub(super) start: usize,
     /// `(x, y)` of `start`, for heuristics without index division.
@@ -113,8 +114,7 @@ impl DStarLite {
         let n = graph.len();
         let mut planner = Self {
             graph,
-            g: vec![INF; n],
-            rhs: vec![INF; n],
+            values: vec![Values::UNREACHED; n],
             queue: KeyQueue::new(n),
             start,
             start_xy: graph_cell(start, geometry.width),
@@ -233,7 +233,7 @@ impl DStarLite {
             (y.saturating_sub(2)..(y + 3).min(geometry.height)).any(|ny| {
                 let row = ny * geometry.width;
                 (x.saturating_sub(2)..(x + 3).min(geometry.width))
-                    .any(|nx| planner.g[row + nx].is_finite())
+                    .any(|nx| planner.values[row + nx].g.is_finite())
             })
         };
         let mut relevant = Vec::with_capacity(changes.len());
@@ -310,56 +310,14 @@ impl DStarLite {
         self.rises.clear();
         self.sync_key_modifier();
         let budget = self.max_expansions.unwrap_or(usize::MAX);
-        let mut expanded = 0usize;
-        loop {
-            let top = self.queue.top();
-            let m = self.g[start].min(self.rhs[start]);
-            let start_key = if m.is_finite() { Key(m + self.km, m) } else { Key::INFINITE };
-            let top_below_start = top.is_some_and(|(k, _)| k.less_than(&start_key));
-            if !(top_below_start || self.rhs[start] > self.g[start]) {
-                break;
-            }
-            let Some((k_old, u)) = top else { break };
-            if expanded >= budget {
-                self.outcome = None;
-                return PlanOutcome::Incomplete { expanded };
-            }
-            let k_new = self.key(u);
-            if k_old.less_than(&k_new) {
-                self.queue.push_or_update(u, k_new);
-                continue;
-            }
-            expanded += 1;
-            let edges = self.graph.edges(u);
-            if self.g[u] > self.rhs[u] {
-                // Overconsistent: settle g(u) and relax its predecessors.
-                self.g[u] = self.rhs[u];
-                self.queue.remove(u);
-                let gu = self.g[u];
-                for (v, c) in edges {
-                    let v = v as usize;
-                    if c.is_finite() && v != goal && c + gu < self.rhs[v] {
-                        self.rhs[v] = c + gu;
-                        self.update_vertex(v);
-                    }
-                }
-            } else {
-                // Underconsistent: raise g(u) to infinity and repair whoever relied on it.
-                let g_old = self.g[u];
-                self.g[u] = INF;
-                for (v, c) in edges {
-                    let v = v as usize;
-                    if c.is_finite() && v != goal && self.rhs[v] == c + g_old {
-                        self.rhs[v] = self.best_rhs(v);
-                        self.update_vertex(v);
-                    }
-                }
-                self.update_vertex(u);
-            }
+        let (expanded, finished) = self.search(budget);
+        if !finished {
+            self.outcome = None;
+            return PlanOutcome::Incomplete { expanded };
         }
-        let cost = self.rhs[start];
+        let cost = self.values[start].rhs;
         let outcome = if cost.is_finite() {
-            let cost_key = self.g[start].min(cost);
+            let cost_key = self.values[start].min();
             self.bounds.sync(&self.graph, start, goal, cost_key);
             PlanOutcome::Found { cost, expanded }
         } else {
@@ -388,7 +346,7 @@ impl DStarLite {
             let mut best = (INF, NO_CELL);
             for (v, c) in self.graph.edges(current) {
                 if c.is_finite() {
-                    let through = c + self.g[v as usize];
+                    let through = c + self.values[v as usize].g;
                     if through < best.0 {
                         best = (through, v);
                     }
@@ -417,12 +375,12 @@ impl DStarLite {
     /// The bounded replan of [`compute`](Self::compute): forward A* from the start with the
     /// goal bounds as heuristic, then the Adaptive A* raise of the bounds.
     fn compute_bounded(&mut self) -> PlanOutcome {
-        let (graph, g, bounds) = (&self.graph, &self.g, &self.bounds);
+        let (graph, values, bounds) = (&self.graph, &self.values, &self.bounds);
         let (found, expanded) =
-            self.forward.run(graph, self.start, self.goal, |s| bounds.bound(g, graph, s));
+            self.forward.run(graph, self.start, self.goal, |s| bounds.bound(values, graph, s));
         let outcome = match found {
             Some(path) => {
-                self.bounds.raise(&self.g, &self.graph, path.cost, self.forward.settled());
+                self.bounds.raise(&self.values, &self.graph, path.cost, self.forward.settled());
                 self.forward_path = Some(path.cells);
                 PlanOutcome::Found { cost: path.cost, expanded }
             }
@@ -434,13 +392,12 @@ impl DStarLite {
 
     fn reset_search(&mut self) {
         self.bounds.invalidate();
-        self.g.fill(INF);
-        self.rhs.fill(INF);
+        self.values.fill(Values::UNREACHED);
         self.queue.clear();
         self.rises.clear();
         self.km = 0.0;
         self.last_start = self.start;
-        self.rhs[self.goal] = 0.0;
+        self.values[self.goal].rhs = 0.0;
         let key = Key(self.graph.heuristic(self.start, self.goal), 0.0);
         self.queue.push_or_update(self.goal, key);
         self.outcome = None;
@@ -450,45 +407,13 @@ impl DStarLite {
     /// (`g + h < g(start)`, so its key is below the start's) and closer to the goal than
     /// the fresh fraction of the start's distance.
     fn rise_near_goal(&self) -> bool {
-        let start_distance = self.g[self.start].min(self.rhs[self.start]);
+        let start_distance = self.values[self.start].min();
         let limit = self.fresh_fraction * start_distance;
         self.rises.iter().any(|&(index, reach)| {
             let (x, y) = self.graph.cell_of(index as usize);
             let h = self.graph.octile(x.abs_diff(self.start_xy.0), y.abs_diff(self.start_xy.1));
             reach < limit && reach + h < start_distance
         })
-    }
-
-    #[inline]
-    fn key(&self, s: usize) -> Key {
-        let m = self.g[s].min(self.rhs[s]);
-        if m.is_finite() {
-            let (x, y) = self.graph.cell_of(s);
-            let h = self.graph.octile(x.abs_diff(self.start_xy.0), y.abs_diff(self.start_xy.1));
-            Key(m + h + self.km, m)
-        } else {
-            Key::INFINITE
-        }
-    }
-
-    fn update_vertex(&mut self, u: usize) {
-        if self.g[u] != self.rhs[u] {
-            let key = self.key(u);
-            self.queue.push_or_update(u, key);
-        } else {
-            self.queue.remove(u);
-        }
-    }
-
-    /// `min over successors s' of c(u, s') + g(s')`.
-    fn best_rhs(&self, u: usize) -> f64 {
-        let mut best = INF;
-        for (v, c) in self.graph.edges(u) {
-            if c.is_finite() {
-                best = best.min(c + self.g[v as usize]);
-            }
-        }
-        best
     }
 
     /// `k_m += h(s_last, s_start)`, `s_last = s_start`: keeps every queued key a lower bound
@@ -533,7 +458,7 @@ impl DStarLite {
         let old_edges: Vec<[(u32, f64); 8]> =
             affected.iter().map(|&u| self.graph.edges(u)).collect();
         for &(index, value) in changes {
-            let reach = self.g[index].min(self.rhs[index]);
+            let reach = self.values[index].min();
             if value > self.graph.effective(index) && reach.is_finite() {
                 self.rises.push((index as u32, reach));
             }
@@ -551,11 +476,12 @@ impl DStarLite {
                 if u == self.goal {
                     continue;
                 }
-                let gv = self.g[v as usize];
+                let gv = self.values[v as usize].g;
+                let rhs = self.values[u].rhs;
                 if c_old > c_new {
-                    self.rhs[u] = self.rhs[u].min(c_new + gv);
-                } else if self.rhs[u].is_finite() && self.rhs[u] == c_old + gv {
-                    self.rhs[u] = self.best_rhs(u);
+                    self.values[u].rhs = rhs.min(c_new + gv);
+                } else if rhs.is_finite() && rhs == c_old + gv {
+                    self.values[u].rhs = self.best_rhs(u);
                 }
             }
             if touched {

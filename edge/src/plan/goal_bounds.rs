@@ -11,6 +11,7 @@
 //! `C* - d(start, cell)` (Adaptive A*, Koenig & Likhachev 2005), which stays consistent.
 
 use super::CostGraph;
+use super::values::Values;
 
 /// Relative margin on the certified cost, so rounding never certifies a cell it should not.
 const THRESHOLD_MARGIN: f64 = 1e-9;
@@ -62,16 +63,16 @@ impl GoalBounds {
         self.valid && self.pending
     }
 
-    /// The lower bound on the distance from cell `s` to the goal; `g` is D* Lite's `g`,
+    /// The lower bound on the distance from cell `s` to the goal; `values` are D* Lite's,
     /// unchanged since the sync.
     #[inline]
-    pub fn bound(&self, g: &[f64], graph: &CostGraph, s: usize) -> f64 {
+    pub fn bound(&self, values: &[Values], graph: &CostGraph, s: usize) -> f64 {
         if s == self.goal {
             return 0.0;
         }
         let (x, y) = graph.cell_of(s);
         let to_start = graph.octile(x.abs_diff(self.start_xy.0), y.abs_diff(self.start_xy.1));
-        let gs = g[s];
+        let gs = values[s].g;
         let base = if gs + to_start < self.threshold {
             gs
         } else {
@@ -85,7 +86,7 @@ impl GoalBounds {
     /// (exact distance `d` from the search's start) is at least `cost - d` from the goal.
     pub fn raise(
         &mut self,
-        g: &[f64],
+        values: &[Values],
         graph: &CostGraph,
         cost: f64,
         settled: impl Iterator<Item = (usize, f64)>,
@@ -96,7 +97,7 @@ impl GoalBounds {
         }
         for (s, d) in settled {
             let value = cost - d;
-            if s != self.goal && value > self.bound(g, graph, s) {
+            if s != self.goal && value > self.bound(values, graph, s) {
                 self.raised[s] = value;
                 self.raised_stamp[s] = self.epoch;
             }

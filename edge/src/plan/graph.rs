@@ -116,17 +116,33 @@ impl CostGraph {
     /// Cost a raw cell value stands for: `INFINITY` when impassable. Rejects values outside
     /// [0, 1] other than NaN.
     pub fn effective_cost(&self, index: usize, raw: f32) -> Result<f32, PlanError> {
+        if valid_raw(raw) {
+            Ok(self.effective_unchecked(raw))
+        } else {
+            Err(PlanError::InvalidCost { index, value: raw })
+        }
+    }
+
+    /// [`effective_cost`](Self::effective_cost) of a value known to be valid.
+    #[inline]
+    pub(crate) fn effective_unchecked(&self, raw: f32) -> f32 {
         let value = if raw.is_nan() {
             match self.unknown {
                 Some(c) => c,
-                None => return Ok(f32::INFINITY),
+                None => return f32::INFINITY,
             }
-        } else if (0.0..=1.0).contains(&raw) {
-            raw
         } else {
-            return Err(PlanError::InvalidCost { index, value: raw });
+            raw
         };
-        Ok(if value >= self.lethal { f32::INFINITY } else { value })
+        if value >= self.lethal { f32::INFINITY } else { value }
+    }
+
+    /// Checks a whole grid of raw values; the error names the first bad one.
+    pub(crate) fn check_costs(&self, costs: &[f32]) -> Result<(), PlanError> {
+        match costs.iter().position(|&raw| !valid_raw(raw)) {
+            Some(index) => Err(PlanError::InvalidCost { index, value: costs[index] }),
+            None => Ok(()),
+        }
     }
 
     /// The cell's effective cost, or `None` when it is impassable.
@@ -159,29 +175,83 @@ impl CostGraph {
     /// cost; `(NO_CELL, INFINITY)` outside the grid, `INFINITY` for a refused step.
     #[inline]
     pub(crate) fn edges(&self, u: usize) -> [(u32, f64); 8] {
-        let (w, h) = (self.geometry.width, self.geometry.height);
         let (x, y) = self.cell_of(u);
-        let cu = self.cells[u];
+        self.edges_at(u, x, y)
+    }
+
+    /// [`edges`](Self::edges) of cell `u` at `(x, y)`, for callers that know its place.
+    #[inline]
+    pub(crate) fn edges_at(&self, u: usize, x: usize, y: usize) -> [(u32, f64); 8] {
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        if x > 0 && y > 0 && x + 1 < w && y + 1 < h {
+            self.interior_edges(u, w)
+        } else {
+            self.border_edges(u, x, y)
+        }
+    }
+
+    /// `edges` of a cell with all eight neighbours inside the grid: reads the 3x3 block
+    /// once and takes the diagonals' side cells from the orthogonal neighbours.
+    #[inline]
+    fn interior_edges(&self, u: usize, w: usize) -> [(u32, f64); 8] {
+        let v = [u + 1, u + w, u - 1, u - w, u + w + 1, u + w - 1, u - w - 1, u - w + 1];
         let mut out = [(NO_CELL, f64::INFINITY); 8];
-        let interior = x > 0 && y > 0 && x + 1 < w && y + 1 < h;
-        for (d, &(dx, dy)) in NEIGHBOUR_OFFSETS.iter().enumerate() {
-            let (nx, ny) = if interior {
-                (x.wrapping_add_signed(dx), y.wrapping_add_signed(dy))
-            } else {
-                let (Some(nx), Some(ny)) = (x.checked_add_signed(dx), y.checked_add_signed(dy))
-                else {
-                    continue;
-                };
-                if nx >= w || ny >= h {
-                    continue;
-                }
-                (nx, ny)
-            };
-            let v = ny * w + nx;
-            out[d].0 = v as u32;
-            if !cu.is_finite() {
+        for d in 0..8 {
+            out[d].0 = v[d] as u32;
+        }
+        let cu = self.cells[u];
+        if !cu.is_finite() {
+            return out;
+        }
+        let c = {
+            let rows = &self.cells[u - w - 1..u + w + 2];
+            let (up, mid, down) = (0, w, 2 * w);
+            [
+                rows[mid + 2],
+                rows[down + 1],
+                rows[mid],
+                rows[up + 1],
+                rows[down + 2],
+                rows[down],
+                rows[up],
+                rows[up + 2],
+            ]
+        };
+        let blocked = [0, 1, 2, 3].map(|d| c[d].is_infinite());
+        for d in 0..8 {
+            if !c[d].is_finite() {
                 continue;
             }
+            if d >= 4 {
+                // Sides of (1,1), (-1,1), (-1,-1), (1,-1): the orthogonal steps they combine.
+                let (a, b) = [(0, 1), (2, 1), (2, 3), (0, 3)][d - 4];
+                let refused = match self.corner_rule {
+                    CornerRule::NoSqueeze => blocked[a] && blocked[b],
+                    CornerRule::NoCornerCut => blocked[a] || blocked[b],
+                };
+                if refused {
+                    continue;
+                }
+            }
+            out[d].1 = self.step[d] * (1.0 + self.weight * f64::from(cu.max(c[d])));
+        }
+        out
+    }
+
+    /// `edges` of a cell on the grid's border, where some neighbours are missing.
+    fn border_edges(&self, u: usize, x: usize, y: usize) -> [(u32, f64); 8] {
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        let cu = self.cells[u];
+        let mut out = [(NO_CELL, f64::INFINITY); 8];
+        for (d, &(dx, dy)) in NEIGHBOUR_OFFSETS.iter().enumerate() {
+            let (Some(nx), Some(ny)) = (x.checked_add_signed(dx), y.checked_add_signed(dy)) else {
+                continue;
+            };
+            if nx >= w || ny >= h {
+                continue;
+            }
+            let v = ny * w + nx;
+            out[d].0 = v as u32;
             let cv = self.cells[v];
             if !(cu.is_finite() && cv.is_finite()) {
                 continue;
@@ -260,4 +330,10 @@ impl CostGraph {
     pub fn lethal_cost(&self) -> f32 {
         self.lethal
     }
+}
+
+/// A raw cell value the planner accepts: in [0, 1], or NaN for unknown.
+#[inline]
+fn valid_raw(raw: f32) -> bool {
+    raw.is_nan() || (0.0..=1.0).contains(&raw)
 }

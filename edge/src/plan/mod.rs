@@ -12,8 +12,10 @@ mod graph;
 mod grid_file;
 mod path;
 mod queue;
+mod search;
 mod shift;
 mod snap;
+mod values;
 
 pub use config::{CornerRule, PlannerConfig};
 pub use dstar_lite::{DEFAULT_FRESH_FRACTION, DStarLite, PlanOutcome};

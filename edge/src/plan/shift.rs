@@ -4,7 +4,63 @@
 
 use super::PlanError;
 use super::dstar_lite::DStarLite;
+use super::values::Values;
 use crate::map::grid::shift_grid;
+
+/// A half-open rectangle of cells `[x0, x1) x [y0, y1)`.
+#[derive(Debug, Clone, Copy)]
+struct Rect {
+    x0: usize,
+    x1: usize,
+    y0: usize,
+    y1: usize,
+}
+
+impl Rect {
+    /// The cells of a `w` x `h` grid that a shift by `(dx, dy)` keeps, in the coordinates
+    /// before the shift; `None` when it keeps none.
+    fn kept(w: usize, h: usize, dx: i64, dy: i64) -> Option<Rect> {
+        let span = |n: usize, d: i64| {
+            let n = n as i64;
+            let (a, b) = (d.max(0), (n + d).min(n));
+            (a < b).then_some((a as usize, b as usize))
+        };
+        let ((x0, x1), (y0, y1)) = (span(w, dx)?, span(h, dy)?);
+        Some(Rect { x0, x1, y0, y1 })
+    }
+
+    /// The rectangle translated by `(-dx, -dy)` (its place after the shift).
+    fn moved(self, dx: i64, dy: i64) -> Rect {
+        let m = |v: usize, d: i64| (v as i64 - d) as usize;
+        Rect { x0: m(self.x0, dx), x1: m(self.x1, dx), y0: m(self.y0, dy), y1: m(self.y1, dy) }
+    }
+
+    /// Chebyshev distance from `(x, y)` to the rectangle (0 inside).
+    #[inline]
+    fn distance(&self, x: usize, y: usize) -> usize {
+        let gap = |v: usize, a: usize, b: usize| {
+            if v < a {
+                a - v
+            } else if v >= b {
+                v + 1 - b
+            } else {
+                0
+            }
+        };
+        gap(x, self.x0, self.x1).max(gap(y, self.y0, self.y1))
+    }
+
+    /// Cells outside the rectangle at Chebyshev distance 1 from it, inside a `w` x `h` grid.
+    fn ring(&self, w: usize, h: usize) -> impl Iterator<Item = (usize, usize)> + use<> {
+        let r = *self;
+        let (ys, ye) = (r.y0.saturating_sub(1), (r.y1 + 1).min(h));
+        let (xs, xe) = (r.x0.saturating_sub(1), (r.x1 + 1).min(w));
+        (ys..ye).flat_map(move |y| {
+            let inner = (r.y0..r.y1).contains(&y);
+            (xs..xe).filter(move |&x| !(inner && (r.x0..r.x1).contains(&x))).map(move |x| (x, y))
+        })
+    }
+}
 
 impl DStarLite {
     /// Follows a window shift: new cell `(x, y)` is old cell `(x + dx, y + dy)` (the map
@@ -33,42 +89,27 @@ impl DStarLite {
         let inside = |x: i64, y: i64| x >= 0 && y >= 0 && x < w as i64 && y < h as i64;
         let (gx, gy) = self.graph.cell_of(self.goal);
         let goal = (gx as i64 - dx, gy as i64 - dy);
-        if !inside(goal.0, goal.1) {
+        let kept = Rect::kept(w, h, dx, dy).filter(|_| inside(goal.0, goal.1));
+        let Some(kept) = kept else {
             return Err(PlanError::GoalLeftWindow { dx, dy, width: w, height: h });
-        }
-        // Diff against the translated copy before touching anything, so a bad value leaves
-        // the planner as it was.
-        let mut changes = Vec::new();
-        for y in 0..h {
-            let (oy, row) = (y as i64 + dy, y * w);
-            for x in 0..w {
-                let index = row + x;
-                let value = self.graph.effective_cost(index, costs[index])?;
-                let ox = x as i64 + dx;
-                let old = if inside(ox, oy) {
-                    self.graph.effective(oy as usize * w + ox as usize)
-                } else {
-                    f32::INFINITY
-                };
-                if value != old {
-                    changes.push((index, value));
-                }
-            }
-        }
+        };
+        // Check every value before touching anything, so a bad one leaves the planner as
+        // it was.
+        self.graph.check_costs(costs)?;
         if (dx, dy) == (0, 0) {
+            let changes = self.diff(costs, |_| true);
             self.apply_effective(&changes);
             return Ok(changes.len());
         }
         self.sync_key_modifier();
         self.bounds.invalidate();
-        // Leaving cells become impassable first, so the cells that stay stop relying on
-        // them; only reached cells (finite g) can be relied on.
-        let leaving: Vec<(usize, f32)> = (0..self.graph.len())
-            .filter(|&i| self.g[i].is_finite() && i != self.goal)
-            .filter(|&i| {
-                let (x, y) = self.graph.cell_of(i);
-                !inside(x as i64 - dx, y as i64 - dy)
-            })
+        // Leaving cells next to the kept ones become impassable first, so the kept cells
+        // stop relying on them (cells further out are no neighbours of kept ones and are
+        // dropped as they are); only reached cells (finite g) can be relied on.
+        let leaving: Vec<(usize, f32)> = kept
+            .ring(w, h)
+            .map(|(x, y)| y * w + x)
+            .filter(|&i| self.values[i].g.is_finite())
             .map(|i| (i, f32::INFINITY))
             .collect();
         // Removals at the window's edge are not rises on the route: the fresh-search rule
@@ -77,8 +118,7 @@ impl DStarLite {
         self.apply_effective(&leaving);
         self.rises.truncate(rises);
 
-        shift_grid(&mut self.g, w, h, dx, dy, f64::INFINITY);
-        shift_grid(&mut self.rhs, w, h, dx, dy, f64::INFINITY);
+        shift_grid(&mut self.values, w, h, dx, dy, Values::UNREACHED);
         self.graph.translate(dx, dy);
         self.queue.remap(|i| {
             let (x, y) = (i % w, i / w);
@@ -108,7 +148,34 @@ impl DStarLite {
         next.origin_x += dx as f64 * geometry.resolution;
         next.origin_y += dy as f64 * geometry.resolution;
         self.graph.set_geometry(next);
+
+        // Entering cells (impassable after the translation) more than two cells from the
+        // kept ones have no reached cell in their 5x5 block: they only update the graph.
+        let kept = kept.moved(dx, dy);
+        let mut direct = 0;
+        let changes = self.diff(costs, |i| {
+            let near = kept.distance(i % w, i / w) <= 2;
+            direct += usize::from(!near);
+            near
+        });
         self.apply_effective(&changes);
-        Ok(changes.len())
+        Ok(changes.len() + direct)
+    }
+
+    /// The cells whose effective cost in `costs` (already checked) differs from the graph's.
+    /// Those `through` accepts are returned; the others are set in the graph at once.
+    fn diff(&mut self, costs: &[f32], mut through: impl FnMut(usize) -> bool) -> Vec<(usize, f32)> {
+        let mut changes = Vec::new();
+        for (index, &raw) in costs.iter().enumerate() {
+            let value = self.graph.effective_unchecked(raw);
+            if value != self.graph.effective(index) {
+                if through(index) {
+                    changes.push((index, value));
+                } else {
+                    self.graph.set_effective(index, value);
+                }
+            }
+        }
+        changes
     }
 }
