@@ -1,6 +1,7 @@
 //! Bounded exact Euclidean distance transform: for every cell of a window, the distance
 //! (cell centre to cell centre) to the nearest seed cell, exact up to a range of R cells.
-//! Row pass then column pass (the separable EDT), with the column pass limited to +-R rows.
+//! Row pass then column pass (the separable EDT), with the column pass limited to +-R rows
+//! and skipping rows without a seed in range.
 
 /// Reused buffers of [`bounded_squared_distance`] and [`bounded_nearest_payload`].
 #[derive(Debug, Default, Clone)]
@@ -9,6 +10,8 @@ pub struct DistanceScratch {
     row_payload: Vec<f32>,
     line: Vec<u32>,
     line_payload: Vec<f32>,
+    /// Per seed-domain row: whether any of its output columns has a seed within range.
+    live: Vec<bool>,
 }
 
 /// Computes squared distances (in cells^2) for an `out_w x out_h` window whose seed mask
@@ -119,7 +122,8 @@ fn transform_in<const PAYLOAD: bool>(
     debug_assert_eq!(seeds.len(), seed_w * seed_h);
     debug_assert_eq!(out.len(), out_w * out_h);
     let far = (range + 1) as u32;
-    let DistanceScratch { rows, row_payload, line, line_payload } = scratch;
+    let DistanceScratch { rows, row_payload, line, line_payload, live } = scratch;
+    live.clear();
     rows.clear();
     rows.resize(seed_h * out_w, 0.0);
     line.clear();
@@ -170,6 +174,7 @@ fn transform_in<const PAYLOAD: bool>(
         for (r, &g) in row.iter_mut().zip(&line[range..range + out_w]) {
             *r = (g * g) as f32;
         }
+        live.push(line[range..range + out_w].iter().any(|&g| g < far));
         if PAYLOAD {
             row_payload[yy * out_w..(yy + 1) * out_w]
                 .copy_from_slice(&line_payload[range..range + out_w]);
@@ -183,6 +188,11 @@ fn transform_in<const PAYLOAD: bool>(
             out_payload[y * out_w..(y + 1) * out_w].fill(f32::NAN);
         }
         for k in 0..=2 * range {
+            // A row without a seed within range of any output column only offers
+            // candidates > range^2, which never decide a cell within range.
+            if !live[y + k] {
+                continue;
+            }
             let dy = k as f32 - range as f32;
             let dy2 = dy * dy;
             let r = &rows[(y + k) * out_w..(y + k + 1) * out_w];
