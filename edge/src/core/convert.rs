@@ -7,9 +7,7 @@ use lac_shared::{
 };
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
-use crate::map::{
-    CostMapEngine, DepthFrame, DepthPixels, PinholeIntrinsics, export::to_occupancy_grid,
-};
+use crate::map::{CostMapEngine, DepthFrame, DepthPixels, PinholeIntrinsics};
 
 /// A wire pose as an isometry (the quaternion is renormalised).
 pub fn isometry(p: &Pose3) -> Isometry3<f64> {
@@ -65,9 +63,11 @@ pub fn keyframe_jpeg(color: &ColorImage, quality: u8) -> Result<Vec<u8>, image::
     }
 }
 
-/// The fused map as an OccupancyGrid-style message.
+/// The fused map as an OccupancyGrid-style message, with `data` its OccupancyGrid values
+/// (`to_occupancy_grid` of the fused cost, or a cache of them).
 pub fn costmap_message(
     engine: &CostMapEngine,
+    data: &[i8],
     robot_id: &str,
     stamp: f64,
     robot_pose: Pose2,
@@ -82,6 +82,6 @@ pub fn costmap_message(
         origin_x: g.origin_x,
         origin_y: g.origin_y,
         robot_pose,
-        data: to_occupancy_grid(engine.fused(), |i| engine.known(i)),
+        data: data.to_vec(),
     }
 }

@@ -19,6 +19,7 @@ use super::convert::{base_pose2, costmap_message, depth_frame, keyframe_jpeg};
 use super::counter::{Counter, Counters};
 use super::hazard_reach::ReportedReaches;
 use super::map_summary::summarize;
+use super::occupancy_cache::OccupancyCache;
 use super::query_failure::QueryFailure;
 use super::rates::RateMeter;
 use crate::control::{ControlError, CostGridRef, Mppi, RobotState};
@@ -112,6 +113,8 @@ pub struct EdgeCore {
     clock: SharedClock,
     last_stamp: f64,
     restored: Option<MapSnapshot>,
+    /// The published cost map's values, refreshed where the map changed.
+    occupancy: OccupancyCache,
 }
 
 impl EdgeCore {
@@ -163,6 +166,7 @@ impl EdgeCore {
             clock,
             last_stamp: 0.0,
             restored: None,
+            occupancy: OccupancyCache::default(),
             config,
         })
     }
@@ -406,12 +410,16 @@ impl EdgeCore {
         let t_follow = since(t_follow);
         let t1 = clock.now();
         map.integrate_frame(&depth_frame(frame), masks.as_ref())?;
+        // Only what changed since the last frame (reports included) is pooled and
+        // converted again.
+        let dirty = map.take_dirty();
         if let Some(global) = self.global.as_mut() {
             if let Some(prior) = map.prior() {
                 global.seed_prior(map.geometry(), prior, &map.config().inflation);
             }
-            global.absorb(map.geometry(), map.planning_cost(), |i| map.known(i));
+            global.absorb_changed(map.geometry(), map.planning_cost(), |i| map.known(i), &dirty);
         }
+        self.occupancy.refresh(map, &dirty);
         let t_map = since(t1);
 
         let t2 = clock.now();
@@ -423,7 +431,8 @@ impl EdgeCore {
 
         let costmap = if self.frames.is_multiple_of(u64::from(self.config.costmap_every_n_frames)) {
             self.costmap_rate.tick(now);
-            self.map.as_ref().map(|m| costmap_message(m, &self.config.robot_id, now, pose))
+            let values = self.occupancy.values();
+            self.map.as_ref().map(|m| costmap_message(m, values, &self.config.robot_id, now, pose))
         } else {
             None
         };

@@ -8,6 +8,7 @@ pub mod counter;
 pub mod edge_core;
 pub mod hazard_reach;
 pub mod map_summary;
+pub mod occupancy_cache;
 pub mod query_failure;
 pub mod rates;
 pub mod replay_input;

@@ -5,6 +5,7 @@
 use super::anxiety::Anxiety;
 use super::config::{ForgettingPolicy, MapConfig, ReachMode};
 use super::depth_frame::DepthFrame;
+use super::dirty::DirtyCells;
 use super::error::MapError;
 use super::experience::{EventGaussian, ExperienceLayer};
 use super::grid::{CellRect, GridGeometry, dense, shift_grid};
@@ -67,6 +68,9 @@ pub struct CostMapEngine {
     /// Window shift in cells since the last `take_changes`, and the one it reported.
     pending_shift: (i64, i64),
     taken_shift: (i64, i64),
+    /// The cells whose fused cost, planning cost or known state may have changed since the
+    /// last [`take_dirty`](Self::take_dirty), and the window shift in between.
+    dirty: DirtyCells,
 }
 
 impl CostMapEngine {
@@ -134,6 +138,7 @@ impl CostMapEngine {
             recentered: false,
             pending_shift: (0, 0),
             taken_shift: (0, 0),
+            dirty: DirtyCells::whole(geometry.width, geometry.height),
             config,
             geometry,
         };
@@ -250,6 +255,7 @@ impl CostMapEngine {
         };
         let (stats, mut fused) = self.refresh(hazard_changed, obstacle_changed);
         let newly_observed = self.obstacle.take_newly_observed();
+        self.dirty.add(newly_observed);
         if self.config.unknown_planning_cost.is_some() && !newly_observed.is_empty() {
             // Seen cells lose the unknown planning cost.
             self.fuse(newly_observed);
@@ -384,6 +390,7 @@ impl CostMapEngine {
     /// Recomputes fused and planning cost inside `rect`, recording planning changes.
     fn fuse(&mut self, rect: CellRect) {
         let w = self.geometry.width;
+        self.dirty.add(rect);
         for y in rect.y0..rect.y1 {
             for i in y * w + rect.x0..y * w + rect.x1 {
                 let v = self
@@ -419,6 +426,14 @@ impl CostMapEngine {
         let recentered = std::mem::replace(&mut self.recentered, false);
         self.taken_shift = std::mem::take(&mut self.pending_shift);
         (std::mem::take(&mut self.changed), recentered)
+    }
+
+    /// The cells whose fused cost, planning cost or known state may have changed since the
+    /// last call (the whole window at first), and the window shift in between, for
+    /// consumers that keep a copy of the map (the published cost map, the coarse route
+    /// grid) and refresh only what changed.
+    pub fn take_dirty(&mut self) -> DirtyCells {
+        std::mem::take(&mut self.dirty)
     }
 
     /// Total window shift `(dx, dy)` in cells (see [`shift`](Self::shift)) between the last
@@ -508,6 +523,8 @@ impl CostMapEngine {
     /// Shifts the window by `(dx, dy)` cells (new cell (x, y) = old cell (x+dx, y+dy)).
     pub fn shift(&mut self, dx: i64, dy: i64) {
         let (w, h) = (self.geometry.width, self.geometry.height);
+        // Exposed cells and the bands recomputed below are added as they are fused.
+        self.dirty.shift(dx, dy, w, h);
         // The cells a move takes out are those the opposite move would expose.
         self.memory.keep_leaving(&self.hazard, w, &exposed_strips(w, h, -dx, -dy), (dx, dy));
         let g = &mut self.geometry;

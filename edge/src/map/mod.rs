@@ -5,6 +5,7 @@
 pub mod anxiety;
 pub mod config;
 pub mod depth_frame;
+pub mod dirty;
 pub mod edt;
 pub mod engine;
 pub mod error;
@@ -30,6 +31,7 @@ pub use config::{
     PropagationAlgorithm, ReachMode, SigmaMethod,
 };
 pub use depth_frame::{DepthFrame, DepthPixels, PinholeIntrinsics};
+pub use dirty::DirtyCells;
 pub use engine::{CostMapEngine, UpdateSummary};
 pub use error::MapError;
 pub use experience::EventGaussian;

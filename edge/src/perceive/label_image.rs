@@ -74,8 +74,8 @@ impl Segmenter for LabelImageSegmenter {
         touching_pairs(&labels.ids, w, &mut self.touching);
         let instances: Vec<(u16, &str)> =
             labels.names.iter().map(|n| (n.id, n.label.as_str())).collect();
-        let max_id = labels.names.iter().map(|n| usize::from(n.id)).max().unwrap_or(0);
-        let mut owner: Vec<Option<usize>> = vec![None; max_id + 1];
+        // One 0/1 entry per possible id: each pixel is one table read, never out of range.
+        let mut owned = vec![0u8; usize::from(u16::MAX) + 1];
         let mut per_hazard: Vec<(Vec<u16>, f32)> = Vec::with_capacity(hazards.len());
         for hazard in hazards {
             let matched = match_instances(&hazard.label, &instances, &self.touching);
@@ -86,20 +86,12 @@ impl Segmenter for LabelImageSegmenter {
             if ids.is_empty() {
                 continue;
             }
-            for slot in owner.iter_mut() {
-                *slot = None;
-            }
+            owned.fill(0);
             for &id in ids {
-                if let Some(slot) = owner.get_mut(usize::from(id)) {
-                    *slot = Some(k);
-                }
+                owned[usize::from(id)] = 1;
             }
-            let mask: Vec<u8> = labels
-                .ids
-                .iter()
-                .map(|&id| u8::from(owner.get(usize::from(id)).copied().flatten() == Some(k)))
-                .collect();
-            if mask.iter().any(|&m| m != 0) {
+            let mask: Vec<u8> = labels.ids.iter().map(|&id| owned[usize::from(id)]).collect();
+            if mask.contains(&1) {
                 out.masks.push(HazardMask {
                     label: hazards[k].label.clone(),
                     anxiety: hazards[k].anxiety,

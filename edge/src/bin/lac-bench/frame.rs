@@ -134,6 +134,9 @@ pub fn timed_pass(
         handoff.push(handoff_ms);
         if ms > 33.0 {
             recenters_or_spikes += 1;
+        }
+        // Frames over the 10 ms target, with their stages.
+        if ms > 10.0 {
             tracing::debug!(frame = f, ms, stages = ?core.status(0.1 * f as f64).stage_ms, "slow frame");
             if std::env::var_os("LAC_BENCH_VERBOSE").is_some() {
                 eprintln!("slow frame {f}: {ms:.1} ms {:?}", core.status(0.1 * f as f64).stage_ms);

@@ -2,7 +2,7 @@
 //! rolling window's planning cost over the window cells whose centres fall in it, NaN for
 //! a cell the window never covered with a known cell.
 
-use crate::map::GridGeometry;
+use crate::map::{CellRect, GridGeometry};
 
 /// A world-fixed coarse cost grid fed by the rolling window (max-pooling).
 #[derive(Debug, Clone)]
@@ -58,7 +58,35 @@ impl CoarseGrid {
         planning: &[f32],
         known: impl Fn(usize) -> bool,
     ) {
-        let Some(span) = self.pool(window, planning, known) else { return };
+        self.absorb_rect(window, planning, known, window.full_rect());
+    }
+
+    /// [`absorb`](Self::absorb) for the coarse cells holding a window cell of `changed`
+    /// only, each pooled over all its window cells: the same result as a whole absorb when
+    /// the window cells outside `changed` hold what they held at the last absorb (moved
+    /// with the window, if it moved). Coarse cells those cells alone cover keep their
+    /// values: a whole absorb would give them the same pooled max, or the max of their
+    /// value and a smaller one where the window now covers them in part.
+    pub fn absorb_changed(
+        &mut self,
+        window: &GridGeometry,
+        planning: &[f32],
+        known: impl Fn(usize) -> bool,
+        changed: &[CellRect],
+    ) {
+        for &rect in changed {
+            self.absorb_rect(window, planning, &known, rect);
+        }
+    }
+
+    fn absorb_rect(
+        &mut self,
+        window: &GridGeometry,
+        planning: &[f32],
+        known: impl Fn(usize) -> bool,
+        changed: CellRect,
+    ) {
+        let Some(span) = self.pool(window, planning, known, changed) else { return };
         let g = self.geometry;
         // A coarse cell is covered whole when its square lies inside the window's.
         let eps = 1e-9 * g.resolution.max(window.resolution);
@@ -91,7 +119,7 @@ impl CoarseGrid {
     /// cost), pooled as [`absorb`](Self::absorb) pools a window; cells already known keep
     /// their value, so what the window has shown wins over the prior.
     pub fn seed(&mut self, source: &GridGeometry, costs: &[f32], known: impl Fn(usize) -> bool) {
-        let Some(span) = self.pool(source, costs, known) else { return };
+        let Some(span) = self.pool(source, costs, known, source.full_rect()) else { return };
         let width = self.geometry.width;
         for cy in span.y0..=span.y1 {
             for cx in span.x0..=span.x1 {
@@ -104,14 +132,15 @@ impl CoarseGrid {
         }
     }
 
-    /// Pools `planning` over the coarse cells holding `window`'s cell centres into the
-    /// scratch (`pooled`, `seen`), returning the touched span; `None` when nothing is
-    /// touched or the lengths disagree.
+    /// Pools `planning` into the scratch (`pooled`, `seen`) over the coarse cells holding
+    /// the centre of a window cell in `changed`, each over all the window cells it holds,
+    /// returning the touched span; `None` when nothing is touched or the lengths disagree.
     fn pool(
         &mut self,
         window: &GridGeometry,
         planning: &[f32],
         known: impl Fn(usize) -> bool,
+        changed: CellRect,
     ) -> Option<Span> {
         if planning.len() != window.len() || window.is_empty() {
             return None;
@@ -133,7 +162,21 @@ impl CoarseGrid {
             let first = it.next().copied()?;
             Some(it.fold((first, first), |(lo, hi), &c| (lo.min(c), hi.max(c))))
         };
-        let ((x0, x1), (y0, y1)) = (range(&self.columns)?, range(&rows)?);
+        let (cx1, cy1) = (changed.x1.min(window.width), changed.y1.min(window.height));
+        if changed.x0 >= cx1 || changed.y0 >= cy1 {
+            return None;
+        }
+        let ((x0, x1), (y0, y1)) =
+            (range(&self.columns[changed.x0..cx1])?, range(&rows[changed.y0..cy1])?);
+        // Window cells pool into a coarse cell of the span: the coarse index grows with the
+        // cell index, so they form one run per axis.
+        let run = |v: &[Option<usize>], lo: usize, hi: usize| {
+            let inside = |c: &Option<usize>| c.is_some_and(|c| (lo..=hi).contains(&c));
+            let first = v.iter().position(inside).unwrap_or(v.len());
+            let end = v.iter().rposition(inside).map_or(first, |last| last + 1);
+            first..end
+        };
+        let (fine_x, fine_y) = (run(&self.columns, x0, x1), run(&rows, y0, y1));
         let span = Span { x0, x1, y0, y1 };
         let tw = span.width();
         let touched = tw * (y1 - y0 + 1);
@@ -141,12 +184,12 @@ impl CoarseGrid {
         self.pooled.resize(touched, 0.0);
         self.seen.clear();
         self.seen.resize(touched, false);
-        for (y, row) in rows.iter().enumerate() {
-            let Some(cy) = row else { continue };
+        for y in fine_y {
+            let Some(cy) = rows[y] else { continue };
             let base = (cy - y0) * tw;
             let fine_row = y * window.width;
-            for (x, column) in self.columns.iter().enumerate() {
-                let Some(cx) = column else { continue };
+            for x in fine_x.clone() {
+                let Some(cx) = self.columns[x] else { continue };
                 let t = base + (cx - x0);
                 let i = fine_row + x;
                 let c = planning[i];

@@ -8,7 +8,7 @@ use super::coarse::CoarseGrid;
 use super::config::GlobalRouteConfig;
 use super::prior_seed::PriorCost;
 use super::route::search_route;
-use crate::map::{GridGeometry, InflationConfig, PriorMap};
+use crate::map::{DirtyCells, GridGeometry, InflationConfig, PriorMap};
 use crate::plan::{CostGraph, PlanError, PlannerConfig, nearest_cell_below, nearest_passable_cell};
 
 /// How far (coarse cells) the route's start and goal are moved to a passable coarse cell.
@@ -106,6 +106,22 @@ impl GlobalRoute {
         known: impl Fn(usize) -> bool,
     ) {
         self.grid_for(window).absorb(window, planning, known);
+    }
+
+    /// [`absorb`](Self::absorb) restricted to the coarse cells holding a cell the map
+    /// changed (see [`CoarseGrid::absorb_changed`]); a new grid takes the whole window.
+    pub fn absorb_changed(
+        &mut self,
+        window: &GridGeometry,
+        planning: &[f32],
+        known: impl Fn(usize) -> bool,
+        changed: &DirtyCells,
+    ) {
+        if self.grid.is_none() {
+            self.absorb(window, planning, known);
+        } else {
+            self.grid_for(window).absorb_changed(window, planning, known, &changed.rects);
+        }
     }
 
     /// Pools a prior map (a building's floor plan) into the coarse grid's unknown cells,
