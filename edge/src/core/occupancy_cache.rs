@@ -38,9 +38,10 @@ impl OccupancyCache {
         let (x1, y1) = (rect.x1.min(geometry.width), rect.y1.min(geometry.height));
         let fused = engine.fused();
         for y in rect.y0..y1 {
-            let row = y * geometry.width;
-            for i in row + rect.x0.min(x1)..row + x1 {
-                self.values[i] = occupancy_value(fused[i], engine.known(i));
+            let start = y * geometry.width + rect.x0.min(x1);
+            let end = y * geometry.width + x1;
+            for (i, value) in (start..end).zip(&mut self.values[start..end]) {
+                *value = occupancy_value(fused[i], engine.known(i));
             }
         }
     }

@@ -525,37 +525,44 @@ impl CostMapEngine {
         let (w, h) = (self.geometry.width, self.geometry.height);
         // Exposed cells and the bands recomputed below are added as they are fused.
         self.dirty.shift(dx, dy, w, h);
-        // The cells a move takes out are those the opposite move would expose.
-        self.memory.keep_leaving(&self.hazard, w, &exposed_strips(w, h, -dx, -dy), (dx, dy));
         let g = &mut self.geometry;
         g.origin_x += dx as f64 * g.resolution;
         g.origin_y += dy as f64 * g.resolution;
-        let (w, h) = (g.width, g.height);
-        let o = &mut self.obstacle;
-        shift_grid(&mut o.log_odds, w, h, dx, dy, 0.0);
-        shift_grid(&mut o.observed, w, h, dx, dy, false);
-        shift_grid(&mut o.occupied, w, h, dx, dy, false);
-        shift_grid(&mut o.prior, w, h, dx, dy, super::obstacle::PRIOR_UNKNOWN);
-        let z = &mut self.hazard;
-        shift_grid(&mut z.level, w, h, dx, dy, 0);
-        shift_grid(&mut z.label, w, h, dx, dy, super::hazard::NO_LABEL);
-        shift_grid(&mut z.accepted, w, h, dx, dy, false);
-        shift_grid(&mut z.history, w, h, dx, dy, 0);
-        shift_grid(&mut z.history_frame, w, h, dx, dy, 0);
-        shift_grid(&mut z.pending, w, h, dx, dy, 0);
-        shift_grid(&mut z.pending_label, w, h, dx, dy, super::hazard::NO_LABEL);
-        shift_grid(&mut z.misses, w, h, dx, dy, 0);
         let exposed = exposed_strips(w, h, dx, dy);
-        self.memory.restore_exposed(&mut self.hazard, w, &exposed);
-        shift_grid(&mut self.experience.value, w, h, dx, dy, 0.0);
-        shift_grid(&mut self.hazard_cost, w, h, dx, dy, 0.0);
-        shift_grid(&mut self.fused, w, h, dx, dy, 0.0);
-        shift_grid(&mut self.inflated, w, h, dx, dy, 0.0);
-        shift_grid(&mut self.planning, w, h, dx, dy, 0.0);
-        shift_grid(&mut self.footprint_hazard, w, h, dx, dy, 0.0);
-        if let Some(reach) = &mut self.reach {
-            shift_grid(&mut reach.cells, w, h, dx, dy, 0);
-        }
+        // The layers move as two groups of about the same size, the evidence on a scoped
+        // helper thread and the derived costs on this one: the move is memory-bound.
+        let (memory, hazard, obstacle) = (&mut self.memory, &mut self.hazard, &mut self.obstacle);
+        let exposed_ref = &exposed;
+        std::thread::scope(|scope| {
+            scope.spawn(move || {
+                // The cells a move takes out are those the opposite move would expose.
+                memory.keep_leaving(hazard, w, &exposed_strips(w, h, -dx, -dy), (dx, dy));
+                let o = obstacle;
+                shift_grid(&mut o.log_odds, w, h, dx, dy, 0.0);
+                shift_grid(&mut o.observed, w, h, dx, dy, false);
+                shift_grid(&mut o.occupied, w, h, dx, dy, false);
+                shift_grid(&mut o.prior, w, h, dx, dy, super::obstacle::PRIOR_UNKNOWN);
+                let z = &mut *hazard;
+                shift_grid(&mut z.level, w, h, dx, dy, 0);
+                shift_grid(&mut z.label, w, h, dx, dy, super::hazard::NO_LABEL);
+                shift_grid(&mut z.accepted, w, h, dx, dy, false);
+                shift_grid(&mut z.history, w, h, dx, dy, 0);
+                shift_grid(&mut z.history_frame, w, h, dx, dy, 0);
+                shift_grid(&mut z.pending, w, h, dx, dy, 0);
+                shift_grid(&mut z.pending_label, w, h, dx, dy, super::hazard::NO_LABEL);
+                shift_grid(&mut z.misses, w, h, dx, dy, 0);
+                memory.restore_exposed(hazard, w, exposed_ref);
+            });
+            shift_grid(&mut self.experience.value, w, h, dx, dy, 0.0);
+            shift_grid(&mut self.hazard_cost, w, h, dx, dy, 0.0);
+            shift_grid(&mut self.fused, w, h, dx, dy, 0.0);
+            shift_grid(&mut self.inflated, w, h, dx, dy, 0.0);
+            shift_grid(&mut self.planning, w, h, dx, dy, 0.0);
+            shift_grid(&mut self.footprint_hazard, w, h, dx, dy, 0.0);
+            if let Some(reach) = &mut self.reach {
+                shift_grid(&mut reach.cells, w, h, dx, dy, 0);
+            }
+        });
         // A cluster cut by the window's edge has a smaller extent now.
         let reach_changed = self.update_reach();
         self.change_pending.fill(false);
