@@ -27,8 +27,9 @@ const INF: f64 = f64::INFINITY;
 
 /// Searches afresh when a cost rise lies closer to the goal than this fraction of the
 /// start's distance to it. Measured on `lac-bench plan` (800x800, blobs on the route):
-/// a rise at half the route costs the repair about as much as a fresh search.
-pub const DEFAULT_FRESH_FRACTION: f64 = 0.5;
+/// a rise at half the route costs the repair about a fifth less than a fresh search, one
+/// at a tenth of it (near the goal) more than twice as much; this lies between.
+pub const DEFAULT_FRESH_FRACTION: f64 = 0.3;
 
 /// Result of one [`DStarLite::compute`] call. `expanded` counts vertex expansions in that call.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

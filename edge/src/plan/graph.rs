@@ -180,7 +180,7 @@ impl CostGraph {
     }
 
     /// [`edges`](Self::edges) of cell `u` at `(x, y)`, for callers that know its place.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn edges_at(&self, u: usize, x: usize, y: usize) -> [(u32, f64); 8] {
         let (w, h) = (self.geometry.width, self.geometry.height);
         if x > 0 && y > 0 && x + 1 < w && y + 1 < h {
@@ -192,13 +192,20 @@ impl CostGraph {
 
     /// `edges` of a cell with all eight neighbours inside the grid: reads the 3x3 block
     /// once and takes the diagonals' side cells from the orthogonal neighbours.
-    #[inline]
+    #[inline(always)]
     fn interior_edges(&self, u: usize, w: usize) -> [(u32, f64); 8] {
         let v = [u + 1, u + w, u - 1, u - w, u + w + 1, u + w - 1, u - w - 1, u - w + 1];
-        let mut out = [(NO_CELL, f64::INFINITY); 8];
-        for d in 0..8 {
-            out[d].0 = v[d] as u32;
-        }
+        let inf = f64::INFINITY;
+        let mut out = [
+            (v[0] as u32, inf),
+            (v[1] as u32, inf),
+            (v[2] as u32, inf),
+            (v[3] as u32, inf),
+            (v[4] as u32, inf),
+            (v[5] as u32, inf),
+            (v[6] as u32, inf),
+            (v[7] as u32, inf),
+        ];
         let cu = self.cells[u];
         if !cu.is_finite() {
             return out;
@@ -217,7 +224,8 @@ impl CostGraph {
                 rows[up + 2],
             ]
         };
-        let blocked = [0, 1, 2, 3].map(|d| c[d].is_infinite());
+        let blocked =
+            [c[0].is_infinite(), c[1].is_infinite(), c[2].is_infinite(), c[3].is_infinite()];
         for d in 0..8 {
             if !c[d].is_finite() {
                 continue;

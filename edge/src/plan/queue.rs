@@ -26,7 +26,7 @@ struct Entry {
 impl Entry {
     /// The heap order: the key, then the vertex index. Evaluated without branches (`&`,
     /// `|` on the comparisons): heap siblings compare unpredictably.
-    #[inline]
+    #[inline(always)]
     fn before(&self, other: &Entry) -> bool {
         let (a, b) = (&self.key, &other.key);
         (a.0 < b.0) | ((a.0 == b.0) & ((a.1 < b.1) | ((a.1 == b.1) & (self.vertex < other.vertex))))
@@ -168,7 +168,7 @@ impl KeyQueue {
     }
 
     /// The slot of the smallest of the children from `first` on, in a heap of `n` entries.
-    #[inline]
+    #[inline(always)]
     fn smallest_child(&self, first: usize, n: usize) -> usize {
         if first + ARITY <= n {
             // A full family: a tournament of two pairs, selected without branches.

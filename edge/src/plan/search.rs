@@ -72,7 +72,7 @@ impl DStarLite {
     }
 
     /// The key of cell `s` at `(x, y)`.
-    #[inline]
+    #[inline(always)]
     fn key_at(&self, s: usize, x: usize, y: usize) -> Key {
         let m = self.values[s].min();
         if m.is_finite() {
@@ -84,7 +84,7 @@ impl DStarLite {
     }
 
     /// Queues cell `u` (at `(x, y)`) with its key when it is inconsistent, else dequeues it.
-    #[inline]
+    #[inline(always)]
     fn update_vertex_at(&mut self, u: usize, x: usize, y: usize) {
         let v = self.values[u];
         if v.g != v.rhs {

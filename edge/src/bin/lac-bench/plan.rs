@@ -4,7 +4,8 @@
 //! carried across - each against A* from scratch (`pathfinding`) on the same graph and
 //! against our own planner built from scratch. Replans also report D* Lite's repair alone
 //! and its fresh search in place, the two sides of its fresh-search rule, and the same
-//! drive with the planner's bounded replans on (`bounded_ms`).
+//! drive with the planner's bounded replans on (`bounded_ms`); `*_ns_per_expansion` is
+//! the median time over the median expansions, for ours and for the fresh search in place.
 
 use std::time::Instant;
 
@@ -173,6 +174,8 @@ struct Samples {
     bounded_expanded: Vec<f64>,
     fresh_in_place_ms: Vec<f64>,
     expanded: Vec<f64>,
+    /// Expansions of our fresh search on the same problem.
+    fresh_expanded: Vec<f64>,
     astar_expanded: Vec<f64>,
     changed_cells: Vec<f64>,
     max_rel_err: f64,
@@ -193,6 +196,9 @@ impl Samples {
     fn print(&mut self, case: &str, json: bool) {
         let ours = median(&mut self.ours_ms);
         let astar = median(&mut self.astar_ms);
+        let expanded = median(&mut self.expanded);
+        // Per-expansion cost of a search taking `ms` for `expanded` expansions.
+        let ns_per = |ms: f64, expanded: f64| (expanded > 0.0).then(|| round(ms * 1e6 / expanded));
         let mut out = serde_json::json!({
             "case": case,
             "grid": format!("{SIZE}x{SIZE}"),
@@ -202,7 +208,8 @@ impl Samples {
             "ours_max_ms": round(self.ours_ms.iter().copied().fold(0.0, f64::max)),
             "astar_ms": round(astar),
             "speedup": round(astar / ours),
-            "expanded": median(&mut self.expanded),
+            "expanded": expanded,
+            "ours_ns_per_expansion": ns_per(ours, expanded),
             "astar_expanded": median(&mut self.astar_expanded),
             "max_cost_rel_err": self.max_rel_err,
             "costs_agree": self.max_rel_err <= 1e-9,
@@ -217,7 +224,10 @@ impl Samples {
             out["bounded_ms"] = round(median(&mut self.bounded_ms)).into();
             out["bounded_expanded"] = median(&mut self.bounded_expanded).into();
             out["repair_only_ms"] = round(median(&mut self.repair_ms)).into();
-            out["fresh_in_place_ms"] = round(median(&mut self.fresh_in_place_ms)).into();
+            let fresh_in_place = median(&mut self.fresh_in_place_ms);
+            out["fresh_in_place_ms"] = round(fresh_in_place).into();
+            out["fresh_in_place_ns_per_expansion"] =
+                ns_per(fresh_in_place, median(&mut self.fresh_expanded)).into();
         }
         if json {
             println!("{out}");
@@ -334,6 +344,7 @@ pub fn run(json: bool) -> anyhow::Result<()> {
             samples.scratch_ms.push(ms(t));
 
             samples.expanded.push(outcome.expanded() as f64);
+            samples.fresh_expanded.push(fresh_outcome.expanded() as f64);
             samples.astar_expanded.push(astar_expanded as f64);
             samples.changed_cells.push(changes.len() as f64);
             samples.agree(outcome.cost(), astar_cost)?;
