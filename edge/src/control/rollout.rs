@@ -129,20 +129,13 @@ fn fused_chunk_avx2(
     collisions: &mut [u32],
 ) {
     let view = FieldView::new(fields);
-    let per_sample = plan.steps * if plan.holonomic { 3 } else { 2 };
-    for (block, ((ctrl, cost), hits)) in controls
-        .chunks_mut(LANES * per_sample)
-        .zip(costs.chunks_mut(LANES))
-        .zip(collisions.chunks_mut(LANES))
-        .enumerate()
-    {
-        let first = block * LANES;
+    for_each_block(plan, controls, costs, collisions, |first, ctrl, cost, hits| {
         if plan.holonomic {
             avx2::block::<true>(plan, &view, key, first, ctrl, cost, hits)
         } else {
             avx2::block::<false>(plan, &view, key, first, ctrl, cost, hits)
         }
-    }
+    })
 }
 
 #[inline(always)]
@@ -155,19 +148,33 @@ fn fused_chunk_portable(
     collisions: &mut [u32],
 ) {
     let view = FieldView::new(fields);
-    let per_sample = plan.steps * if plan.holonomic { 3 } else { 2 };
-    for (block, ((ctrl, cost), hits)) in controls
-        .chunks_mut(LANES * per_sample)
-        .zip(costs.chunks_mut(LANES))
-        .zip(collisions.chunks_mut(LANES))
-        .enumerate()
-    {
-        let first = block * LANES;
+    for_each_block(plan, controls, costs, collisions, |first, ctrl, cost, hits| {
         if plan.holonomic {
             fused_block::<true>(plan, &view, key, first, ctrl, cost, hits)
         } else {
             fused_block::<false>(plan, &view, key, first, ctrl, cost, hits)
         }
+    })
+}
+
+/// Splits a chunk's outputs into blocks of [`LANES`] samples and runs `block` on each with
+/// the index of its first sample (inlined into each kernel's build).
+#[inline(always)]
+fn for_each_block(
+    plan: &RolloutPlan<'_>,
+    controls: &mut [f32],
+    costs: &mut [f32],
+    collisions: &mut [u32],
+    mut block: impl FnMut(usize, &mut [f32], &mut [f32], &mut [u32]),
+) {
+    let per_sample = plan.steps * if plan.holonomic { 3 } else { 2 };
+    for (k, ((ctrl, cost), hits)) in controls
+        .chunks_mut(LANES * per_sample)
+        .zip(costs.chunks_mut(LANES))
+        .zip(collisions.chunks_mut(LANES))
+        .enumerate()
+    {
+        block(k * LANES, ctrl, cost, hits);
     }
 }
 
@@ -405,22 +412,52 @@ fn fused_block<const HOLO: bool>(
             }
         }
     }
-    for l in 0..n {
-        let reached = if inside[l] { f.progress(last_near[l]) } else { 0.0 };
-        costs[l] = total_cost(
-            plan,
-            CostTerms {
-                stage: stage[l],
-                hits: hits[l],
-                goal: goal[l],
-                head: head[l],
-                reached,
-                smooth: smooth[l],
-                fwd: fwd[l],
-                gamma: gamma[l],
-            },
-        );
-        collisions[l] = hits[l];
+    let totals =
+        BlockTotals { stage, hits, goal, head, smooth, fwd, gamma, near: last_near, inside };
+    totals.write(plan, f, costs, collisions);
+}
+
+/// A block's per-lane critic sums at the end of its rollouts, with each lane's last
+/// nearest path point and whether its last point lay inside the fields' window.
+pub(crate) struct BlockTotals {
+    pub stage: [f32; LANES],
+    pub hits: [u32; LANES],
+    pub goal: [f32; LANES],
+    pub head: [f32; LANES],
+    pub smooth: [f32; LANES],
+    pub fwd: [f32; LANES],
+    pub gamma: [f32; LANES],
+    pub near: [u32; LANES],
+    pub inside: [bool; LANES],
+}
+
+impl BlockTotals {
+    /// Writes the total cost and collision count of the first `costs.len()` lanes.
+    #[inline(always)]
+    pub fn write(
+        &self,
+        plan: &RolloutPlan<'_>,
+        f: &FieldView<'_>,
+        costs: &mut [f32],
+        collisions: &mut [u32],
+    ) {
+        for (l, (cost, hits)) in costs.iter_mut().zip(collisions.iter_mut()).enumerate() {
+            let reached = if self.inside[l] { f.progress(self.near[l]) } else { 0.0 };
+            *cost = total_cost(
+                plan,
+                CostTerms {
+                    stage: self.stage[l],
+                    hits: self.hits[l],
+                    goal: self.goal[l],
+                    head: self.head[l],
+                    reached,
+                    smooth: self.smooth[l],
+                    fwd: self.fwd[l],
+                    gamma: self.gamma[l],
+                },
+            );
+            *hits = self.hits[l];
+        }
     }
 }
 

@@ -6,7 +6,7 @@ use std::arch::x86_64::*;
 
 use lac_shared::geometry::wrapped_angle_magnitude_f32;
 
-use super::{CostTerms, FieldView, LANES, RolloutPlan, total_cost};
+use super::{BlockTotals, FieldView, LANES, RolloutPlan};
 use crate::control::noise::NoiseKey;
 use crate::control::noise_avx2;
 
@@ -281,23 +281,8 @@ pub(super) fn block<const HOLO: bool>(
     }
     let (stage, goal, head, smooth, fwd, gamma) =
         (lanes(stage), lanes(goal), lanes(head), lanes(smooth), lanes(fwd), lanes(gamma));
-    let (hits, near, inside) =
-        (int_lanes(hits), int_lanes(near), int_lanes(_mm256_castps_si256(inside)));
-    for l in 0..n {
-        let reached = if inside[l] != 0 { f.progress(near[l]) } else { 0.0 };
-        costs[l] = total_cost(
-            plan,
-            CostTerms {
-                stage: stage[l],
-                hits: hits[l],
-                goal: goal[l],
-                head: head[l],
-                reached,
-                smooth: smooth[l],
-                fwd: fwd[l],
-                gamma: gamma[l],
-            },
-        );
-        collisions[l] = hits[l];
-    }
+    let (hits, near) = (int_lanes(hits), int_lanes(near));
+    let inside = int_lanes(_mm256_castps_si256(inside)).map(|mask| mask != 0);
+    let totals = BlockTotals { stage, hits, goal, head, smooth, fwd, gamma, near, inside };
+    totals.write(plan, f, &mut costs[..n], &mut collisions[..n]);
 }
