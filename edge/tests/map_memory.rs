@@ -2,10 +2,11 @@
 //! sequences of window moves, every hazard cell placed at the start is in the window
 //! exactly when its world position is (brute force over the placed cells), with its level
 //! and label, a score given while it was away applies when it returns, and back at the
-//! start the hazard cost equals the cost before the window moved.
+//! start the hazard cost equals the cost before the window moved. A snapshot written and
+//! restored on the way (a restarted edge) changes none of that.
 
 use lac_edge::map::anxiety::Anxiety;
-use lac_edge::map::{CostMapEngine, GridGeometry, MapConfig};
+use lac_edge::map::{CostMapEngine, GridGeometry, MapConfig, MapSnapshot};
 use proptest::prelude::*;
 
 const W: usize = 30;
@@ -65,6 +66,7 @@ proptest! {
         cells in proptest::collection::vec((0..W, 0..H, 0u8..=3, 0u16..2), 1..40),
         moves in proptest::collection::vec((-45i64..=45, -45i64..=45), 1..6),
         rescore_at in 0usize..6,
+        restart_at in 0usize..8,
     ) {
         // Level 0 with a label is a detected, unscored hazard: kept like the others.
         let (mut e, placed) = engine(&cells);
@@ -78,6 +80,14 @@ proptest! {
             if k == rescore_at {
                 e.rescore_label("wet floor", Anxiety::scored(3).unwrap());
                 wet_level = Some(3);
+            }
+            if k == restart_at {
+                let remembered = e.hazard_memory().len();
+                let bytes = e.snapshot().to_bytes();
+                let snapshot = MapSnapshot::from_bytes(&bytes).unwrap();
+                prop_assert_eq!(snapshot.remembered.len(), remembered);
+                e = CostMapEngine::restore(MapConfig::default(), snapshot, None).unwrap();
+                prop_assert_eq!(e.hazard_memory().len(), remembered);
             }
             check_window(&e, &placed, wet_level);
         }

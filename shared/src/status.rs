@@ -83,6 +83,12 @@ pub struct MapSummary {
     /// Cells that are currently an obstacle (observed or from the prior map).
     #[serde(default)]
     pub obstacle_cells: u64,
+    /// Accepted hazard cells the window has left behind, kept for when it returns.
+    #[serde(default)]
+    pub remembered_hazard_cells: u64,
+    /// Hazard cells that left the window while that memory was full, since the edge started.
+    #[serde(default)]
+    pub forgotten_hazard_cells: u64,
 }
 
 impl MapSummary {
@@ -178,6 +184,8 @@ mod tests {
             hazard_cells_by_level: [1, 0, 2, 4],
             hazard_digest: 0xdead_beef_0123_4567,
             obstacle_cells: 120,
+            remembered_hazard_cells: 31,
+            forgotten_hazard_cells: 2,
         }
     }
 

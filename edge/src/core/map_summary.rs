@@ -85,6 +85,8 @@ pub fn summarize(engine: &CostMapEngine) -> MapSummary {
         hazard_cells_by_level: by_level,
         hazard_digest: digest.0,
         obstacle_cells,
+        remembered_hazard_cells: engine.hazard_memory().len() as u64,
+        forgotten_hazard_cells: engine.hazard_memory().forgotten(),
     }
 }
 

@@ -171,6 +171,11 @@ impl CostMapEngine {
         &self.obstacle
     }
 
+    /// Accepted hazard cells the window has left behind.
+    pub fn hazard_memory(&self) -> &HazardMemory {
+        &self.memory
+    }
+
     pub fn hazard(&self) -> &HazardLayer {
         &self.hazard
     }
@@ -626,6 +631,7 @@ impl CostMapEngine {
             obstacle_log_odds: self.obstacle.log_odds.clone(),
             obstacle_observed: self.obstacle.observed.clone(),
             events: self.experience.events().to_vec(),
+            remembered: self.memory.relative_cells(),
         }
     }
 
@@ -647,6 +653,7 @@ impl CostMapEngine {
         engine.obstacle.occupied = snapshot.obstacle_log_odds.iter().map(|&l| l > oc).collect();
         engine.obstacle.log_odds = snapshot.obstacle_log_odds;
         engine.obstacle.observed = snapshot.obstacle_observed;
+        engine.memory = HazardMemory::from_relative_cells(&snapshot.remembered);
         for event in snapshot.events {
             engine.experience.add(&engine.geometry, event)?;
         }

@@ -4,6 +4,8 @@
 
 use std::collections::HashMap;
 
+use serde::{Deserialize, Serialize};
+
 use super::anxiety::Anxiety;
 use super::grid::CellRect;
 use super::hazard::{HazardLayer, NO_LABEL};
@@ -11,6 +13,16 @@ use super::hazard::{HazardLayer, NO_LABEL};
 /// Most hazard cells remembered outside the window (about 2 500 m² of hazard at 5 cm);
 /// cells leaving beyond it are forgotten, as they were before there was a memory.
 pub const MAX_REMEMBERED_CELLS: usize = 1_000_000;
+
+/// One remembered hazard cell as a snapshot stores it: its cell relative to the window's
+/// cell (0, 0) (outside the window), its anxiety level and its label id.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RememberedCell {
+    pub x: i64,
+    pub y: i64,
+    pub level: u8,
+    pub label: u16,
+}
 
 /// Hazard cells outside the window, by world cell (window cell plus the window's offset).
 #[derive(Debug, Clone, Default)]
@@ -30,6 +42,26 @@ impl HazardMemory {
 
     pub fn is_empty(&self) -> bool {
         self.cells.is_empty()
+    }
+
+    /// A memory holding `cells` (relative to the window as it is now, as
+    /// [`relative_cells`](Self::relative_cells) gives them); a repeated cell takes its last
+    /// entry.
+    pub fn from_relative_cells(cells: &[RememberedCell]) -> Self {
+        let cells = cells.iter().map(|c| ((c.x, c.y), (c.level, c.label))).collect();
+        Self { offset: (0, 0), cells, forgotten: 0 }
+    }
+
+    /// The remembered cells relative to the window's cell (0, 0), sorted by row then column.
+    pub fn relative_cells(&self) -> Vec<RememberedCell> {
+        let (ox, oy) = self.offset;
+        let mut out: Vec<RememberedCell> = self
+            .cells
+            .iter()
+            .map(|(&(x, y), &(level, label))| RememberedCell { x: x - ox, y: y - oy, level, label })
+            .collect();
+        out.sort_unstable_by_key(|c| (c.y, c.x));
+        out
     }
 
     /// Cells that left the window while the memory was full.

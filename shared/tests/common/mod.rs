@@ -290,6 +290,8 @@ pub fn map_summary() -> impl Strategy<Value = MapSummary> {
                     hazard_cells_by_level: by_level,
                     hazard_digest: digest,
                     obstacle_cells: obstacle,
+                    remembered_hazard_cells: digest >> 40,
+                    forgotten_hazard_cells: digest & 0xff,
                 }
             },
         )

@@ -96,6 +96,16 @@ pub fn render(status: Option<&EdgeStatus>, core_alive: bool) -> String {
             "Obstacle cells in the map window.",
             map.obstacle_cells,
         );
+        out.gauge(
+            "lac_edge_map_remembered_hazard_cells",
+            "Accepted hazard cells the map window has left behind, kept for its return.",
+            map.remembered_hazard_cells,
+        );
+        out.gauge(
+            "lac_edge_map_forgotten_hazard_cells",
+            "Hazard cells that left the window while its memory was full, since start.",
+            map.forgotten_hazard_cells,
+        );
     }
     out.0
 }
@@ -128,6 +138,8 @@ mod tests {
                 hazard_cells: 5,
                 hazard_cells_by_level: [1, 0, 0, 4],
                 obstacle_cells: 30,
+                remembered_hazard_cells: 12,
+                forgotten_hazard_cells: 3,
                 ..Default::default()
             }),
             ..Default::default()
@@ -148,6 +160,8 @@ mod tests {
             "lac_edge_map_hazard_cells 5",
             "lac_edge_map_hazard_cells_by_level{level=\"3\"} 4",
             "lac_edge_map_obstacle_cells 30",
+            "lac_edge_map_remembered_hazard_cells 12",
+            "lac_edge_map_forgotten_hazard_cells 3",
             "# TYPE lac_edge_events_total counter",
         ] {
             assert!(text.lines().any(|l| l == line), "missing {line:?} in\n{text}");

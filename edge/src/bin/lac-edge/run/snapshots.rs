@@ -120,6 +120,7 @@ mod tests {
             obstacle_log_odds: vec![0.0; 12],
             obstacle_observed: vec![false; 12],
             events: vec![],
+            remembered: vec![],
         }
     }
 
