@@ -182,6 +182,35 @@ pub fn shift_grid<T: Copy>(data: &mut [T], w: usize, h: usize, dx: i64, dy: i64,
     }
 }
 
+/// Writes rows `first_row..` of a shifted copy of `src` into `rows` (whole rows of a grid
+/// `w` wide and `h` high): new `(x, y)` holds old `(x + dx, y + dy)`, `fill` where that is
+/// outside the grid. Disjoint row ranges of one copy can be written on different threads.
+pub fn shift_rows_into<T: Copy>(
+    src: &[T],
+    rows: &mut [T],
+    first_row: usize,
+    (w, h): (usize, usize),
+    (dx, dy): (i64, i64),
+    fill: T,
+) {
+    let (wi, hi) = (w as i64, h as i64);
+    // Columns of a new row that come from inside the old one.
+    let x0 = (-dx).clamp(0, wi) as usize;
+    let x1 = (wi - dx).clamp(0, wi) as usize;
+    for (k, row) in rows.chunks_exact_mut(w).enumerate() {
+        let sy = (first_row + k) as i64 + dy;
+        if !(0..hi).contains(&sy) || x0 >= x1 {
+            row.fill(fill);
+            continue;
+        }
+        let from = sy as usize * w;
+        let sx0 = (x0 as i64 + dx) as usize;
+        row[..x0].fill(fill);
+        row[x0..x1].copy_from_slice(&src[from + sx0..from + sx0 + (x1 - x0)]);
+        row[x1..].fill(fill);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -218,6 +247,14 @@ mod tests {
                 let old: Vec<i32> = (0..(w * h) as i32).collect();
                 let mut new = old.clone();
                 shift_grid(&mut new, w, h, dx, dy, -1);
+                // The same copy written in two row ranges into another buffer.
+                for split in [0, 2, h] {
+                    let mut copy = vec![7; w * h];
+                    let (head, tail) = copy.split_at_mut(split * w);
+                    shift_rows_into(&old, head, 0, (w, h), (dx, dy), -1);
+                    shift_rows_into(&old, tail, split, (w, h), (dx, dy), -1);
+                    assert_eq!(copy, new, "dx {dx} dy {dy} split at row {split}");
+                }
                 for y in 0..h as i64 {
                     for x in 0..w as i64 {
                         let (sx, sy) = (x + dx, y + dy);

@@ -70,6 +70,8 @@ pub struct DStarLite {
     pub(super) graph: CostGraph,
     /// `g` and `rhs` of every cell.
     pub(super) values: Vec<Values>,
+    /// A second buffer of `values`' size that a window shift copies into (then swaps).
+    pub(super) spare: Vec<Values>,
     pub(super) queue: KeyQueue,
     pub(super) start: usize,
     /// `(x, y)` of `start`, for heuristics without index division.
@@ -116,6 +118,7 @@ impl DStarLite {
         let mut planner = Self {
             graph,
             values: vec![Values::UNREACHED; n],
+            spare: vec![Values::UNREACHED; n],
             queue: KeyQueue::new(n),
             start,
             start_xy: graph_cell(start, geometry.width),

@@ -137,12 +137,45 @@ impl CostGraph {
         if value >= self.lethal { f32::INFINITY } else { value }
     }
 
-    /// Checks a whole grid of raw values; the error names the first bad one.
+    /// Checks a whole grid of raw values; the error names the first bad one. Blocks are
+    /// checked without branches, so the usual all-valid grid is one vectorised pass.
     pub(crate) fn check_costs(&self, costs: &[f32]) -> Result<(), PlanError> {
-        match costs.iter().position(|&raw| !valid_raw(raw)) {
-            Some(index) => Err(PlanError::InvalidCost { index, value: costs[index] }),
-            None => Ok(()),
+        for (b, block) in costs.chunks(SCAN_BLOCK).enumerate() {
+            if !block.iter().fold(true, |ok, &raw| ok & valid_raw(raw)) {
+                let at = block.iter().position(|&raw| !valid_raw(raw)).unwrap_or(0);
+                let index = b * SCAN_BLOCK + at;
+                return Err(PlanError::InvalidCost { index, value: costs[index] });
+            }
         }
+        Ok(())
+    }
+
+    /// The cells whose effective cost for `costs` (checked, same layout) differs from the
+    /// graph's, with that cost, in index order. Blocks without a difference are passed over
+    /// by a branch-free scan.
+    pub(crate) fn differences(&self, costs: &[f32]) -> Vec<(usize, f32)> {
+        let unknown = self.unknown.unwrap_or(f32::INFINITY);
+        let lethal = self.lethal;
+        // `effective_unchecked` as two selects.
+        let effective = |raw: f32| {
+            let value = if raw.is_nan() { unknown } else { raw };
+            if value >= lethal { f32::INFINITY } else { value }
+        };
+        let mut out = Vec::new();
+        for (b, (raw, cells)) in
+            costs.chunks(SCAN_BLOCK).zip(self.cells.chunks(SCAN_BLOCK)).enumerate()
+        {
+            let differs = raw.iter().zip(cells).fold(false, |d, (&r, &c)| d | (effective(r) != c));
+            if differs {
+                for (k, (&r, &c)) in raw.iter().zip(cells).enumerate() {
+                    let value = effective(r);
+                    if value != c {
+                        out.push((b * SCAN_BLOCK + k, value));
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// The cell's effective cost, or `None` when it is impassable.
@@ -340,8 +373,12 @@ impl CostGraph {
     }
 }
 
-/// A raw cell value the planner accepts: in [0, 1], or NaN for unknown.
+/// Cells per block of the whole-grid scans ([`CostGraph::check_costs`],
+/// [`CostGraph::differences`]).
+const SCAN_BLOCK: usize = 64;
+
+/// A raw cell value the planner accepts: in [0, 1], or NaN for unknown (without branches).
 #[inline]
 fn valid_raw(raw: f32) -> bool {
-    raw.is_nan() || (0.0..=1.0).contains(&raw)
+    raw.is_nan() | (0.0..=1.0).contains(&raw)
 }

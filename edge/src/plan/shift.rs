@@ -5,7 +5,12 @@
 use super::PlanError;
 use super::dstar_lite::DStarLite;
 use super::values::Values;
-use crate::map::grid::shift_grid;
+use crate::map::grid::shift_rows_into;
+
+/// Share of the rows of the shifted values that the helper thread copies: this thread
+/// first translates the graph and the queue and diffs the costs, about a third of the work.
+const HELPER_ROWS_NUM: usize = 3;
+const HELPER_ROWS_DEN: usize = 4;
 
 /// A half-open rectangle of cells `[x0, x1) x [y0, y1)`.
 #[derive(Debug, Clone, Copy)]
@@ -118,14 +123,55 @@ impl DStarLite {
         self.apply_effective(&leaving);
         self.rises.truncate(rises);
 
-        shift_grid(&mut self.values, w, h, dx, dy, Values::UNREACHED);
+        // The values (the larger half of the state) are copied, shifted, into the spare
+        // buffer: most rows on a scoped helper thread while this one translates the graph
+        // and the queue and diffs the new costs (none of which reads the values), the rest
+        // on this one after that. The copies are memory-bound.
+        let goal_index = goal.1 as usize * w + goal.0 as usize;
+        let old = std::mem::take(&mut self.values);
+        let mut new = std::mem::take(&mut self.spare);
+        // A planner made by `new` has a spare of the same size; keep that true anyway.
+        new.resize(old.len(), Values::UNREACHED);
+        let helper_rows = h * HELPER_ROWS_NUM / HELPER_ROWS_DEN;
+        let (head, tail) = new.split_at_mut(helper_rows * w);
+        let changes = std::thread::scope(|scope| {
+            let src = &old;
+            scope.spawn(move || {
+                shift_rows_into(src, head, 0, (w, h), (dx, dy), Values::UNREACHED);
+            });
+            self.translate_graph_and_queue((dx, dy), goal_index);
+            // Entering cells (impassable after the translation) more than two cells from the
+            // kept ones have no reached cell in their 5x5 block: they only update the graph.
+            let kept = kept.moved(dx, dy);
+            let mut direct = 0;
+            let changes = self.diff(costs, |i| {
+                let near = kept.distance(i % w, i / w) <= 2;
+                direct += usize::from(!near);
+                near
+            });
+            shift_rows_into(src, tail, helper_rows, (w, h), (dx, dy), Values::UNREACHED);
+            (changes, direct)
+        });
+        self.values = new;
+        self.spare = old;
+        let (changes, direct) = changes;
+        self.apply_effective(&changes);
+        Ok(changes.len() + direct)
+    }
+
+    /// The part of a shift by `(dx, dy)` that does not touch `g` and `rhs`: the graph, the
+    /// queue, the goal (now at `goal`), the start, `k_m` and the geometry.
+    fn translate_graph_and_queue(&mut self, (dx, dy): (i64, i64), goal: usize) {
+        let geometry = *self.graph.geometry();
+        let (w, h) = (geometry.width, geometry.height);
+        let inside = |x: i64, y: i64| x >= 0 && y >= 0 && x < w as i64 && y < h as i64;
         self.graph.translate(dx, dy);
         self.queue.remap(|i| {
             let (x, y) = (i % w, i / w);
             let (nx, ny) = (x as i64 - dx, y as i64 - dy);
             inside(nx, ny).then(|| ny as usize * w + nx as usize)
         });
-        self.goal = goal.1 as usize * w + goal.0 as usize;
+        self.goal = goal;
 
         // The start keeps its place in the world; when that is outside the window it is
         // clamped, and k_m grows by the heuristic step so queued keys stay lower bounds.
@@ -148,32 +194,17 @@ impl DStarLite {
         next.origin_x += dx as f64 * geometry.resolution;
         next.origin_y += dy as f64 * geometry.resolution;
         self.graph.set_geometry(next);
-
-        // Entering cells (impassable after the translation) more than two cells from the
-        // kept ones have no reached cell in their 5x5 block: they only update the graph.
-        let kept = kept.moved(dx, dy);
-        let mut direct = 0;
-        let changes = self.diff(costs, |i| {
-            let near = kept.distance(i % w, i / w) <= 2;
-            direct += usize::from(!near);
-            near
-        });
-        self.apply_effective(&changes);
-        Ok(changes.len() + direct)
     }
 
     /// The cells whose effective cost in `costs` (already checked) differs from the graph's.
     /// Those `through` accepts are returned; the others are set in the graph at once.
     fn diff(&mut self, costs: &[f32], mut through: impl FnMut(usize) -> bool) -> Vec<(usize, f32)> {
         let mut changes = Vec::new();
-        for (index, &raw) in costs.iter().enumerate() {
-            let value = self.graph.effective_unchecked(raw);
-            if value != self.graph.effective(index) {
-                if through(index) {
-                    changes.push((index, value));
-                } else {
-                    self.graph.set_effective(index, value);
-                }
+        for (index, value) in self.graph.differences(costs) {
+            if through(index) {
+                changes.push((index, value));
+            } else {
+                self.graph.set_effective(index, value);
             }
         }
         changes
