@@ -3,7 +3,8 @@
 //! summary's statistics) with a few messages decoded by `rosbags` from the embedded
 //! schemas; read back by the LaC reader and replayed into a fresh edge core, it rebuilds
 //! the fused map the run wrote (`.npy`), in the library and through the `lac-edge replay`
-//! command, whose own `replay.mcap` the Python reader reads too. Truncated and corrupt
+//! command, whose own `replay.mcap` the Python reader reads too; a run on the building
+//! route's floor plan replays with that plan after its files are gone. Truncated and corrupt
 //! files end with an error naming the offset; the `/lac/edge_input` decoder survives
 //! arbitrary bytes.
 
@@ -12,7 +13,9 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 use lac_edge::core::EdgeCore;
+use lac_edge::map::PriorMap;
 use lac_edge::map::export::read_npy_f32;
+use lac_edge::map::obstacle::PRIOR_OCCUPIED;
 use lac_edge::perceive::LabelImageSegmenter;
 use lac_edge::record::{RecordedInput, decode_input, encode_input};
 use lac_edge::replay::ReplayInput;
@@ -40,31 +43,67 @@ struct RecordedRun {
 
 fn recorded_run() -> &'static RecordedRun {
     static RUN: OnceLock<RecordedRun> = OnceLock::new();
-    RUN.get_or_init(|| {
-        let dir = tempfile::tempdir().expect("temp dir");
-        let out = dir.path().join("out");
-        let mcap = dir.path().join("run.mcap");
-        let status = Command::new(lac_sim())
-            .args(["run", "--scenario"])
-            .arg(workspace().join("sim/scenarios/dynamic_door.toml"))
-            .args(["--method", "lac", "--runs", "1", "--out"])
-            .arg(&out)
-            .arg("--record")
-            .arg(&mcap)
-            .current_dir(workspace())
-            .output()
-            .expect("lac-sim runs");
-        assert!(
-            status.status.success(),
-            "lac-sim run --record failed:\n{}",
-            String::from_utf8_lossy(&status.stderr)
-        );
-        let results: Value = serde_json::from_slice(
-            &std::fs::read(out.join("results.json")).expect("results.json written"),
-        )
-        .expect("results.json parses");
-        RecordedRun { _dir: dir, out, mcap, results }
-    })
+    RUN.get_or_init(|| record_run("dynamic_door"))
+}
+
+/// `lac-sim run` of one scenario with the lac method, recorded.
+fn record_run(scenario: &str) -> RecordedRun {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    let mcap = dir.path().join("run.mcap");
+    let status = Command::new(lac_sim())
+        .args(["run", "--scenario"])
+        .arg(workspace().join(format!("sim/scenarios/{scenario}.toml")))
+        .args(["--method", "lac", "--runs", "1", "--out"])
+        .arg(&out)
+        .arg("--record")
+        .arg(&mcap)
+        .current_dir(workspace())
+        .output()
+        .expect("lac-sim runs");
+    assert!(
+        status.status.success(),
+        "lac-sim run --record failed:\n{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let results: Value = serde_json::from_slice(
+        &std::fs::read(out.join("results.json")).expect("results.json written"),
+    )
+    .expect("results.json parses");
+    RecordedRun { _dir: dir, out, mcap, results }
+}
+
+/// `lac-edge replay` of a recording into `out`, which must succeed.
+fn replay_cli(recording: &Path, out: &Path) {
+    let result = Command::new(env!("CARGO_BIN_EXE_lac-edge"))
+        .args(["replay", "--input"])
+        .arg(recording)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("lac-edge runs");
+    assert!(
+        result.status.success(),
+        "lac-edge replay failed:\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+}
+
+/// The replay's fused map (`map_fused.npy` in `out`) against the one the run wrote: NaN
+/// where NaN, within 1e-6 elsewhere. Returns the run's map.
+fn assert_replay_matches_run(run: &RecordedRun, out: &Path) -> Vec<f32> {
+    let (h, w, expected) = read_npy_f32(run_fused_npy(run)).expect("run npy reads");
+    let (rh, rw, replayed) = read_npy_f32(out.join("map_fused.npy")).expect("replay npy reads");
+    assert_eq!((rh, rw), (h, w));
+    let mut max_err = 0.0f32;
+    for (i, (a, b)) in expected.iter().zip(&replayed).enumerate() {
+        assert_eq!(a.is_nan(), b.is_nan(), "cell {i}: run {a}, replay {b}");
+        if !a.is_nan() {
+            max_err = max_err.max((a - b).abs());
+        }
+    }
+    assert!(max_err <= 1e-6, "max abs error {max_err}");
+    expected
 }
 
 fn python_read(path: &Path) -> Value {
@@ -242,31 +281,8 @@ fn lac_edge_replay_cli_rebuilds_the_fused_map_and_records_a_readable_replay() {
     let run = recorded_run();
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("replay");
-    let result = Command::new(env!("CARGO_BIN_EXE_lac-edge"))
-        .args(["replay", "--input"])
-        .arg(&run.mcap)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("lac-edge runs");
-    assert!(
-        result.status.success(),
-        "lac-edge replay failed:\n{}",
-        String::from_utf8_lossy(&result.stderr)
-    );
-
-    // The fused map, against the one the run wrote (NaN where NaN).
-    let (h, w, expected) = read_npy_f32(run_fused_npy(run)).expect("run npy reads");
-    let (rh, rw, replayed) = read_npy_f32(out.join("map_fused.npy")).expect("replay npy reads");
-    assert_eq!((rh, rw), (h, w));
-    let mut max_err = 0.0f32;
-    for (i, (a, b)) in expected.iter().zip(&replayed).enumerate() {
-        assert_eq!(a.is_nan(), b.is_nan(), "cell {i}: run {a}, replay {b}");
-        if !a.is_nan() {
-            max_err = max_err.max((a - b).abs());
-        }
-    }
-    assert!(max_err <= 1e-6, "max abs error {max_err}");
+    replay_cli(&run.mcap, &out);
+    let expected = assert_replay_matches_run(run, &out);
     assert!(expected.iter().any(|&v| v > 0.0 && v < 1.0), "the map has hazard cost to compare");
 
     // The replay's own recording: every channel the run's has, the same core inputs.
@@ -295,6 +311,30 @@ fn lac_edge_replay_cli_rebuilds_the_fused_map_and_records_a_readable_replay() {
     for (topic, c) in channels {
         assert_eq!(replay["summary_counts"][topic], c["count"], "{topic} summary count");
     }
+}
+
+/// A run given a floor plan (a map_server prior in a temporary folder the run removes when
+/// it ends) replays with that prior: the recording carries its files. Without them the
+/// replay's walls from the plan, never seen by the camera, would be missing.
+#[test]
+fn a_floor_plan_run_replays_with_its_prior_after_the_plan_files_are_gone() {
+    let run = record_run("building_route");
+    let (setup, _) = LacRecording::read_all(&run.mcap).expect("recording reads");
+    let recorded_path = setup
+        .config
+        .and_then(|c| c.map.obstacle.prior_map_yaml)
+        .expect("the run was configured with a floor plan");
+    assert!(!Path::new(&recorded_path).exists(), "the run removed its floor plan");
+    let prior = setup.prior_map.expect("the recording carries the prior's files");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let carried = PriorMap::load(prior.write_to(dir.path().join("carried")).expect("written"))
+        .expect("the carried prior loads");
+    assert!(carried.cells.contains(&PRIOR_OCCUPIED), "the floor plan's walls");
+    let out = dir.path().join("replay");
+    replay_cli(&run.mcap, &out);
+    assert!(out.join("prior_map/prior_map.yaml").exists(), "the replay wrote the prior");
+    let expected = assert_replay_matches_run(&run, &out);
+    assert!(expected.contains(&1.0), "the map has walls to compare");
 }
 
 #[test]

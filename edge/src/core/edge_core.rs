@@ -23,7 +23,9 @@ use super::occupancy_cache::OccupancyCache;
 use super::query_failure::QueryFailure;
 use super::rates::RateMeter;
 use crate::control::{ControlError, CostGridRef, Mppi, RobotState};
-use crate::map::{Anxiety, CostMapEngine, HazardMasks, MapError, MapSnapshot, MaskedHazard};
+use crate::map::{
+    Anxiety, CostMapEngine, HazardMasks, MapError, MapSnapshot, MaskedHazard, PriorMap,
+};
 use crate::perceive::{HazardQuery, PerceiveError, Segmenter};
 use crate::plan::global::GlobalRoute;
 use crate::plan::{DStarLite, PlanOutcome, nearest_cell_below};
@@ -192,11 +194,18 @@ impl EdgeCore {
         self.planner = None;
     }
 
-    /// Restores hazard memory from a snapshot. Before any report, the remembered hazards'
-    /// labels become the ones the segmenter looks for.
+    /// Restores hazard memory from a snapshot, with the static prior map the config names
+    /// loaded again. Before any report, the remembered hazards' labels become the ones the
+    /// segmenter looks for.
     pub fn restore_snapshot(&mut self, snapshot: MapSnapshot) -> Result<(), CoreError> {
         snapshot.validate()?;
-        let mut engine = CostMapEngine::restore(self.config.map.clone(), snapshot, None)?;
+        // The snapshot holds what the map learnt; the static prior comes from its file, as
+        // for a new map.
+        let prior = match &self.config.map.obstacle.prior_map_yaml {
+            Some(path) => Some(PriorMap::load(path)?),
+            None => None,
+        };
+        let mut engine = CostMapEngine::restore(self.config.map.clone(), snapshot, prior)?;
         self.reaches.apply(&mut engine);
         if self.report.is_none() {
             // Until the cloud's next report, look again for every hazard the map remembers,

@@ -5,6 +5,7 @@
 use lac_shared::{Goal, HazardReport, RgbdFrame};
 
 use super::EdgeConfig;
+use crate::map::PriorMapFiles;
 use crate::map::snapshot::MapSnapshot;
 
 /// One input to [`crate::core::EdgeCore`], in the order the recording delivers it.
@@ -39,4 +40,6 @@ pub struct ReplaySetup {
     pub config: Option<EdgeConfig>,
     /// The map the recorded run started from (e.g. a prior map).
     pub initial_map: Option<MapSnapshot>,
+    /// The static prior map (`[map.obstacle] prior_map_yaml`) the recorded run loaded.
+    pub prior_map: Option<PriorMapFiles>,
 }

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::map_sample::MapSample;
 use crate::core::replay_input::ReplayInput;
 use crate::core::{EdgeConfig, FrameOutput};
-use crate::map::MapSnapshot;
+use crate::map::{MapSnapshot, PriorMapFiles};
 
 /// What to do when the writer falls behind and the queue is full.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -59,6 +59,8 @@ pub struct RecordSetup {
     pub config: EdgeConfig,
     /// The map the core started from, when it did not start empty at its first frame.
     pub initial_map: Option<MapSnapshot>,
+    /// The files of the static prior map the config names, carried so a replay has them.
+    pub prior_map: Option<PriorMapFiles>,
 }
 
 /// How a recording of the robot's side of a run is set up, when no edge core runs in the

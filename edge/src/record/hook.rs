@@ -11,6 +11,7 @@ use super::events::{RecordSetup, RecorderConfig};
 use super::recorder::{RecordSummary, Recorder};
 use crate::core::replay_input::ReplayInput;
 use crate::core::{EdgeCore, FrameOutput};
+use crate::map::PriorMapFiles;
 
 /// An optional recording of one core's run.
 #[derive(Default)]
@@ -42,7 +43,18 @@ impl RecordHook {
         config: RecorderConfig,
     ) -> Result<Self, RecordError> {
         let Some(path) = path else { return Ok(Self::off()) };
-        let setup = RecordSetup { config: core.config().clone(), initial_map: core.snapshot() };
+        let config_prior = core.config().map.obstacle.prior_map_yaml.as_deref();
+        // A prior the recording cannot read is one the core cannot load either: the run goes
+        // on (and says so) without it in the recording.
+        let prior_map = config_prior.and_then(|yaml| match PriorMapFiles::read(yaml) {
+            Ok(files) => Some(files),
+            Err(e) => {
+                tracing::warn!(error = %e, "the prior map is not carried in the recording");
+                None
+            }
+        });
+        let setup =
+            RecordSetup { config: core.config().clone(), initial_map: core.snapshot(), prior_map };
         Ok(Self { recorder: Some(Recorder::create(path, setup, config)?) })
     }
 

@@ -32,7 +32,8 @@ use super::topics;
 use crate::core::PlanState;
 use crate::core::convert::keyframe_jpeg;
 use crate::core::replay_input::ReplayInput;
-use crate::map::MapSnapshot;
+use crate::map::prior_files::PRIOR_YAML_NAME;
+use crate::map::{MapSnapshot, PriorMapFiles};
 use crate::ros2::outbound::occupancy_grid;
 
 /// What the writer wrote.
@@ -49,6 +50,7 @@ struct Opening<'a> {
     metadata: &'a BTreeMap<String, String>,
     config_json: Option<Vec<u8>>,
     initial_map: Option<&'a MapSnapshot>,
+    prior_map: Option<&'a PriorMapFiles>,
 }
 
 /// The file side of a recording, owned by the writer thread.
@@ -82,6 +84,7 @@ impl RecordWriter {
             metadata: &BTreeMap::new(),
             config_json: Some(config_json),
             initial_map: setup.initial_map.as_ref(),
+            prior_map: setup.prior_map.as_ref(),
         };
         Self::open(path, opening, config)
     }
@@ -100,6 +103,7 @@ impl RecordWriter {
             metadata: &metadata,
             config_json: None,
             initial_map: None,
+            prior_map: None,
         };
         Self::open(path, opening, config)
     }
@@ -142,6 +146,26 @@ impl RecordWriter {
                 data: Cow::Owned(config_json),
             })
             .map_err(mcap_err)?;
+        }
+        if let Some(prior) = opening.prior_map {
+            let image_type = if prior.image_name.ends_with(".png") {
+                "image/png"
+            } else {
+                "image/x-portable-graymap"
+            };
+            for (name, media_type, data) in [
+                (PRIOR_YAML_NAME, "application/yaml", &prior.yaml),
+                (prior.image_name.as_str(), image_type, &prior.image),
+            ] {
+                mcap.attach(&Attachment {
+                    log_time: 0,
+                    create_time: 0,
+                    name: name.to_owned(),
+                    media_type: media_type.to_owned(),
+                    data: Cow::Borrowed(data.as_slice()),
+                })
+                .map_err(mcap_err)?;
+            }
         }
         if let Some(map) = opening.initial_map {
             mcap.attach(&Attachment {

@@ -18,6 +18,8 @@ use std::path::{Path, PathBuf};
 use super::{ReplayInput, ReplaySetup};
 use crate::core::EdgeConfig;
 use crate::map::MapSnapshot;
+use crate::map::PriorMapFiles;
+use crate::map::prior_files::{PRIOR_IMAGE_NAMES, PRIOR_YAML_NAME};
 use crate::record::decode_input;
 use crate::record::topics;
 
@@ -69,6 +71,7 @@ impl LacRecording {
         let path = path.as_ref().to_path_buf();
         let mut stream = McapStream::open(&path)?;
         let mut setup = ReplaySetup::default();
+        let mut prior_parts = Vec::new();
         let mut metadata = None;
         let mut recording = loop {
             let record = stream.next_record()?;
@@ -80,7 +83,11 @@ impl LacRecording {
                     }
                 }
                 Some(StreamRecord::Attachment { name, data }) => {
-                    Self::read_attachment(&stream, &mut setup, &name, &data)?;
+                    if PRIOR_IMAGE_NAMES.contains(&name.as_str()) || name == PRIOR_YAML_NAME {
+                        prior_parts.push((name, data));
+                    } else {
+                        Self::read_attachment(&stream, &mut setup, &name, &data)?;
+                    }
                 }
                 other => {
                     let Some(metadata) = metadata.take() else {
@@ -111,6 +118,8 @@ impl LacRecording {
                 "edge input format version {version:?} is not one this build reads (1)"
             )));
         }
+        setup.prior_map = PriorMapFiles::from_attachments(&prior_parts)
+            .map_err(|e| recording.stream.error(e.to_string()))?;
         recording.setup = setup;
         Ok(recording)
     }

@@ -121,6 +121,8 @@ pub struct ReplayArgs {
 
 /// The recording of the replayed core, in the output folder.
 pub const REPLAY_MCAP: &str = "replay.mcap";
+/// The output folder's subfolder for the prior map a LaC recording carries.
+pub const PRIOR_MAP_DIR: &str = "prior_map";
 
 fn assembler_config(args: &ReplayArgs, robot_id: &str) -> anyhow::Result<AssemblerConfig> {
     let pose = match args.pose_source.as_str() {
@@ -197,6 +199,18 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
+    // The recorded config's prior map names a file of the recording machine: the recording
+    // carries its files, written here into the output folder.
+    if args.config.is_none()
+        && config.edge.map.obstacle.prior_map_yaml.is_some()
+        && let Some(prior) = lac.as_ref().and_then(|r| r.setup().prior_map.as_ref())
+    {
+        let yaml = prior
+            .write_to(args.out.join(PRIOR_MAP_DIR))
+            .context("writing the recording's prior map")?;
+        tracing::info!(path = %yaml.display(), "prior map from the recording");
+        config.edge.map.obstacle.prior_map_yaml = Some(yaml.display().to_string());
+    }
     let choice = match (&args.reports, args.cloud, &args.base_url) {
         (Some(path), _, _) => AnswerChoice::Recorded(path),
         (None, true, _) => AnswerChoice::Cloud,
