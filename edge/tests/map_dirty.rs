@@ -3,7 +3,8 @@
 //! scores, experience events and window shifts, with consumers looking after some of them
 //! only, the cost map values moved with the shifts and refreshed only inside the bounds
 //! equal a whole-window conversion, and a coarse route grid fed only the bounds equals one
-//! fed the whole window at every look.
+//! fed the whole window at every look. After each shift, the fused and planning costs the
+//! shift recomputed in bands equal, bit for bit, a whole-window rebuild.
 
 use lac_edge::core::occupancy_cache::OccupancyCache;
 use lac_edge::map::export::to_occupancy_grid;
@@ -152,6 +153,15 @@ proptest! {
         feed(&mut e);
         for (k, (op, look)) in ops.iter().enumerate() {
             apply(&mut e, op);
+            if matches!(op, Op::Shift(..)) {
+                // What a shift recomputes equals a whole-window rebuild of what it kept.
+                let rebuilt = CostMapEngine::restore(MapConfig::default(), e.snapshot(), None).unwrap();
+                prop_assert!(same_bits(e.fused(), rebuilt.fused()), "fused after op {k} ({op:?})");
+                prop_assert!(
+                    same_bits(e.planning_cost(), rebuilt.planning_cost()),
+                    "planning cost after op {k} ({op:?})"
+                );
+            }
             if !look && k + 1 < ops.len() {
                 continue;
             }

@@ -71,6 +71,8 @@ pub struct CostMapEngine {
     /// The cells whose fused cost, planning cost or known state may have changed since the
     /// last [`take_dirty`](Self::take_dirty), and the window shift in between.
     dirty: DirtyCells,
+    /// One row of planning costs, scratch space for `fuse`.
+    fuse_row: Vec<f32>,
 }
 
 impl CostMapEngine {
@@ -139,6 +141,7 @@ impl CostMapEngine {
             pending_shift: (0, 0),
             taken_shift: (0, 0),
             dirty: DirtyCells::whole(geometry.width, geometry.height),
+            fuse_row: Vec::new(),
             config,
             geometry,
         };
@@ -394,23 +397,39 @@ impl CostMapEngine {
 
     /// Recomputes fused and planning cost inside `rect`, recording planning changes.
     fn fuse(&mut self, rect: CellRect) {
+        use super::obstacle::{PRIOR_OCCUPIED, PRIOR_UNKNOWN};
         let w = self.geometry.width;
         self.dirty.add(rect);
+        // Below every cost, so `max` with it changes nothing when unknown cells are not
+        // priced.
+        let unknown = self.config.unknown_planning_cost.unwrap_or(f32::NEG_INFINITY);
+        let mut planning_row = std::mem::take(&mut self.fuse_row);
         for y in rect.y0..rect.y1 {
-            for i in y * w + rect.x0..y * w + rect.x1 {
-                let v = self
-                    .obstacle
-                    .cost(i)
-                    .max(self.hazard_cost[i])
-                    .max(self.experience.value[i])
-                    .min(1.0);
-                self.fused[i] = v;
-                let mut p = v.max(self.inflated[i]).max(self.footprint_hazard[i]);
-                if let Some(unknown) = self.config.unknown_planning_cost
-                    && !self.obstacle.known(i)
-                {
-                    p = p.max(unknown);
-                }
+            let cells = y * w + rect.x0..y * w + rect.x1;
+            let n = cells.len();
+            // Each row in two passes: the costs, without branches over equal-length slices
+            // (so they vectorise), then the planning cost's changes.
+            let o = &self.obstacle;
+            let occupied = &o.occupied[cells.clone()][..n];
+            let prior = &o.prior[cells.clone()][..n];
+            let observed = &o.observed[cells.clone()][..n];
+            let hazard = &self.hazard_cost[cells.clone()][..n];
+            let experience = &self.experience.value[cells.clone()][..n];
+            let inflated = &self.inflated[cells.clone()][..n];
+            let footprint = &self.footprint_hazard[cells.clone()][..n];
+            let fused = &mut self.fused[cells.clone()][..n];
+            planning_row.resize(n, 0.0);
+            let planning_row = &mut planning_row[..n];
+            for k in 0..n {
+                let occupied = occupied[k] | (prior[k] == PRIOR_OCCUPIED);
+                let known = observed[k] | (prior[k] != PRIOR_UNKNOWN);
+                let obstacle = if occupied { 1.0f32 } else { 0.0 };
+                let v = obstacle.max(hazard[k]).max(experience[k]).min(1.0);
+                fused[k] = v;
+                let p = v.max(inflated[k]).max(footprint[k]);
+                planning_row[k] = if known { p } else { p.max(unknown) };
+            }
+            for (&p, i) in planning_row.iter().zip(cells) {
                 if p != self.planning[i] {
                     self.planning[i] = p;
                     if !self.change_pending[i] {
@@ -420,6 +439,7 @@ impl CostMapEngine {
                 }
             }
         }
+        self.fuse_row = planning_row;
     }
 
     /// Cells whose planning cost changed since the last call (for incremental planning),
@@ -583,11 +603,19 @@ impl CostMapEngine {
         // exposed cells may receive cost from cells that stayed: recompute both bands.
         for rect in shift_dirty_bands(w, h, dx, dy, r) {
             self.propagate_cost(rect);
-            self.fuse(rect);
         }
         let rf = self.footprint_propagator.max_radius();
         for rect in shift_dirty_bands(w, h, dx, dy, rf) {
             self.propagate_footprint(rect);
+        }
+        let ri = self.inflation.radius();
+        for rect in shift_dirty_bands(w, h, dx, dy, ri) {
+            let obstacle = &self.obstacle;
+            self.inflation.update(|i| obstacle.is_occupied(i), w, h, rect, &mut self.inflated);
+        }
+        // With every layer up to date, each recomputed cell is fused once: the bands grow
+        // with the radius, so the widest hold the others and the exposed strips.
+        for rect in shift_dirty_bands(w, h, dx, dy, r.max(rf).max(ri)) {
             self.fuse(rect);
         }
         if !reach_changed.is_empty() {
@@ -595,15 +623,6 @@ impl CostMapEngine {
             self.propagate_cost(rect);
             let rect = rect.union(&reach_changed.expand(rf, w, h));
             self.propagate_footprint(rect);
-            self.fuse(rect);
-        }
-        let ri = self.inflation.radius();
-        for rect in shift_dirty_bands(w, h, dx, dy, ri) {
-            let obstacle = &self.obstacle;
-            self.inflation.update(|i| obstacle.is_occupied(i), w, h, rect, &mut self.inflated);
-            self.fuse(rect);
-        }
-        for rect in exposed {
             self.fuse(rect);
         }
         self.change_pending.fill(false);
