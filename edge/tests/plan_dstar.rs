@@ -809,6 +809,43 @@ fn a_rise_near_the_goal_searches_afresh_exactly_like_a_new_planner() {
     check_against_reference(&mut never, &reference);
 }
 
+#[test]
+fn a_rise_near_the_goal_off_the_route_is_repaired_not_searched_afresh() {
+    let (g, mut costs) = rooms();
+    let config = PlannerConfig::default();
+    let (start, goal) = ((100, 100), (15, 10));
+    let mut always = DStarLite::new(g, &costs, start, goal, config).unwrap();
+    let mut never = always.clone();
+    always.set_fresh_fraction(f64::INFINITY);
+    never.set_fresh_fraction(0.0);
+    always.compute();
+    never.compute();
+    // Raise the free cells beside the last part of the route (not on it), towards the start.
+    let path = never.path().unwrap();
+    let on_path = |c: (usize, usize)| path.contains(&c);
+    let mut changes = Vec::new();
+    for &(x, y) in &path[path.len() - 8..path.len() - 2] {
+        for c in [(x + 1, y + 1), (x + 2, y + 1), (x + 1, y + 2)] {
+            let i = c.1 * 120 + c.0;
+            if !on_path(c) && costs[i] == 0.0 && !changes.iter().any(|&(j, _)| j == i) {
+                costs[i] = 0.6;
+                changes.push((i, 0.6));
+            }
+        }
+    }
+    assert!(!changes.is_empty(), "free cells beside the route");
+    for p in [&mut always, &mut never] {
+        p.update_costs(&changes).unwrap();
+    }
+    let mut fresh = DStarLite::new(g, &costs, start, goal, config).unwrap();
+    let searched = fresh.compute();
+    let repaired = never.compute();
+    assert_eq!(always.compute(), repaired, "an off-route rise is repaired");
+    assert_ne!(repaired.expanded(), searched.expanded(), "not the fresh search");
+    let reference = Reference::new(120, 120, 0.05, &costs, &config);
+    check_against_reference(&mut always, &reference);
+}
+
 /// Rises only (hazards raised on the route ahead, some blocking) with the start moving
 /// along the path: the regime of the bounded replans, checked after every step.
 fn run_rises(cells: &[f32], w: usize, h: usize, steps: &[(usize, f64, usize, f32)]) {

@@ -2,12 +2,14 @@
 //! the goal that keeps `g`/`rhs` values between calls, so edge-cost changes and start moves
 //! (through the key modifier `k_m`) are repaired locally instead of replanned from scratch.
 //!
-//! The search is rooted at the goal, so a cost rise at a cell whose distance to the goal
-//! is a small fraction of the start's invalidates most of the tree: every cell behind it
-//! is raised and expanded twice. When a raised cell within the repair's reach (its key
-//! below the start's) lies below [`DEFAULT_FRESH_FRACTION`] of the start's distance,
-//! `compute` searches afresh in place (same allocations) instead; `lac-bench plan`
-//! measures both sides of that rule.
+//! The search is rooted at the goal, so a cost rise on the route at a cell whose distance
+//! to the goal is a small fraction of the start's invalidates most of the tree: every cell
+//! behind it is raised and expanded twice. When a raised cell on the last route, within the
+//! repair's reach (its key below the start's), lies below [`DEFAULT_FRESH_FRACTION`] of the
+//! start's distance, `compute` searches afresh in place (same allocations) instead;
+//! `lac-bench plan` measures both sides of that rule. Rises off the route are repaired:
+//! in `lac-bench frame` (hazards growing beside the route near the goal) the repairs took
+//! 1.5–7k expansions where fresh searches took 18–33k.
 //!
 //! Optionally, while costs only rise after a finished search, `compute` answers with a
 //! forward A* guided by that search's distances instead (`forward`, `goal_bounds`), and
@@ -88,6 +90,8 @@ pub struct DStarLite {
     epoch: u32,
     /// Cells whose cost rose since the last `compute` started, with their `min(g, rhs)`.
     pub(super) rises: Vec<(u32, f64)>,
+    /// The cells of the last route found, sorted; empty before the first one.
+    pub(super) route: Vec<u32>,
     fresh_fraction: f64,
     /// Answer replans after cost rises with a forward search bounded by the last finished
     /// search's distances (see [`DStarLite::compute`]).
@@ -130,6 +134,7 @@ impl DStarLite {
             marks: vec![0; n],
             epoch: 0,
             rises: Vec::new(),
+            route: Vec::new(),
             fresh_fraction: DEFAULT_FRESH_FRACTION,
             bounded_replans: false,
             bounds: GoalBounds::default(),
@@ -177,9 +182,9 @@ impl DStarLite {
         Ok(())
     }
 
-    /// Sets the fraction of the start's distance to the goal below which a cost rise makes
-    /// the next `compute` search afresh (see the module docs); `0` always repairs,
-    /// `f64::INFINITY` searches afresh after every rise.
+    /// Sets the fraction of the start's distance to the goal below which a cost rise on the
+    /// route makes the next `compute` search afresh (see the module docs); `0` always
+    /// repairs, `f64::INFINITY` searches afresh after every rise on the route.
     pub fn set_fresh_fraction(&mut self, fraction: f64) {
         self.fresh_fraction = fraction;
     }
@@ -196,6 +201,7 @@ impl DStarLite {
     /// Sets a new goal. The search tree is rooted at the goal, so this starts it afresh.
     pub fn set_goal(&mut self, goal: (usize, usize)) -> Result<(), PlanError> {
         self.goal = self.graph.index_of("goal", goal)?;
+        self.route.clear();
         self.reset_search();
         Ok(())
     }
@@ -328,7 +334,18 @@ impl DStarLite {
             PlanOutcome::NoPath { expanded }
         };
         tracing::debug!(?outcome, queued = self.queue.len(), "d* lite compute");
-        self.finish(outcome)
+        self.finish(outcome);
+        self.record_route();
+        outcome
+    }
+
+    /// Keeps the cells of the route just found, for the fresh-search rule.
+    fn record_route(&mut self) {
+        if let Some(cells) = self.path() {
+            let w = self.graph.geometry().width;
+            self.route = cells.iter().map(|&(x, y)| (y * w + x) as u32).collect();
+            self.route.sort_unstable();
+        }
     }
 
     /// The planned cells `(x, y)` from start to goal (both included), or `None` when the
@@ -407,16 +424,19 @@ impl DStarLite {
         self.outcome = None;
     }
 
-    /// The fresh-search rule: some cell whose cost rose lies within the repair's reach
-    /// (`g + h < g(start)`, so its key is below the start's) and closer to the goal than
-    /// the fresh fraction of the start's distance.
+    /// The fresh-search rule: some cell whose cost rose lies on the last route (any cell,
+    /// before the first route), within the repair's reach (`g + h < g(start)`, so its key
+    /// is below the start's) and closer to the goal than the fresh fraction of the start's
+    /// distance.
     fn rise_near_goal(&self) -> bool {
         let start_distance = self.values[self.start].min();
         let limit = self.fresh_fraction * start_distance;
+        let on_route =
+            |index: u32| self.route.is_empty() || self.route.binary_search(&index).is_ok();
         self.rises.iter().any(|&(index, reach)| {
             let (x, y) = self.graph.cell_of(index as usize);
             let h = self.graph.octile(x.abs_diff(self.start_xy.0), y.abs_diff(self.start_xy.1));
-            reach < limit && reach + h < start_distance
+            reach < limit && reach + h < start_distance && on_route(index)
         })
     }
 

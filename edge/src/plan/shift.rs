@@ -172,6 +172,16 @@ impl DStarLite {
             inside(nx, ny).then(|| ny as usize * w + nx as usize)
         });
         self.goal = goal;
+        // Kept cells all move by the same index offset, so the route stays sorted.
+        self.route.retain_mut(|c| {
+            let (x, y) = (*c as usize % w, *c as usize / w);
+            let (nx, ny) = (x as i64 - dx, y as i64 - dy);
+            let kept = inside(nx, ny);
+            if kept {
+                *c = (ny as usize * w + nx as usize) as u32;
+            }
+            kept
+        });
 
         // The start keeps its place in the world; when that is outside the window it is
         // clamped, and k_m grows by the heuristic step so queued keys stay lower bounds.
