@@ -189,7 +189,7 @@ async fn a_recorded_live_run_reads_back_and_replays_to_the_map_it_wrote() {
     assert!(live.hazard_level.contains(&3), "the wall's hazard is in the map");
     let map_config = core.config().map.clone();
     let fused = |s: MapSnapshot| {
-        CostMapEngine::restore(map_config.clone(), s, None).expect("restores").fused().to_vec()
+        CostMapEngine::restore(map_config.clone(), s).expect("restores").fused().to_vec()
     };
     let (live_fused, replayed_fused) = (fused(live), fused(replayed));
     let err = max_abs_diff(&live_fused, &replayed_fused);

@@ -155,7 +155,7 @@ proptest! {
             apply(&mut e, op);
             if matches!(op, Op::Shift(..)) {
                 // What a shift recomputes equals a whole-window rebuild of what it kept.
-                let rebuilt = CostMapEngine::restore(MapConfig::default(), e.snapshot(), None).unwrap();
+                let rebuilt = CostMapEngine::restore(MapConfig::default(), e.snapshot()).unwrap();
                 prop_assert!(same_bits(e.fused(), rebuilt.fused()), "fused after op {k} ({op:?})");
                 prop_assert!(
                     same_bits(e.planning_cost(), rebuilt.planning_cost()),

@@ -86,7 +86,7 @@ proptest! {
                 let bytes = e.snapshot().to_bytes();
                 let snapshot = MapSnapshot::from_bytes(&bytes).unwrap();
                 prop_assert_eq!(snapshot.remembered.len(), remembered);
-                e = CostMapEngine::restore(MapConfig::default(), snapshot, None).unwrap();
+                e = CostMapEngine::restore(MapConfig::default(), snapshot).unwrap();
                 prop_assert_eq!(e.hazard_memory().len(), remembered);
             }
             check_window(&e, &placed, wet_level);

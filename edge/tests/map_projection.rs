@@ -506,7 +506,6 @@ fn snapshots_restore_the_same_map_and_reject_corruption() {
     let restored = CostMapEngine::restore(
         MapConfig::default(),
         lac_edge::map::MapSnapshot::read(&path).unwrap(),
-        None,
     )
     .unwrap();
     assert_eq!(restored.hazard().level(), e.hazard().level());
@@ -556,8 +555,7 @@ fn unseen_cells_carry_the_unknown_planning_cost_until_a_ray_sees_them() {
     assert_unknown_priced(&priced, &plain, 0.3);
     let g = *priced.geometry();
     assert_eq!(priced.planning_cost()[g.index(g.width - 1, 0)], 0.3);
-    let restored =
-        CostMapEngine::restore(priced.config().clone(), priced.snapshot(), None).unwrap();
+    let restored = CostMapEngine::restore(priced.config().clone(), priced.snapshot()).unwrap();
     assert_unknown_priced(&restored, &plain, 0.3);
     let bad = MapConfig { unknown_planning_cost: Some(1.0), ..MapConfig::default() };
     let Err(err) = CostMapEngine::new(bad, 0.0, 0.0) else {

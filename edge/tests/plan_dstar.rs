@@ -780,17 +780,29 @@ fn a_shift_that_loses_the_goal_is_refused_and_changes_nothing() {
     assert_eq!(p.geometry().origin_x, 0.0);
 }
 
-#[test]
-fn a_rise_near_the_goal_searches_afresh_exactly_like_a_new_planner() {
-    let (g, mut costs) = rooms();
-    let config = PlannerConfig::default();
-    let (start, goal) = ((100, 100), (15, 10));
-    let mut always = DStarLite::new(g, &costs, start, goal, config).unwrap();
+/// Two planners after their first search: one searching afresh after every rise on the
+/// route, one always repairing.
+fn always_and_never(
+    g: GridGeometry,
+    costs: &[f32],
+    start: (usize, usize),
+    goal: (usize, usize),
+) -> (DStarLite, DStarLite) {
+    let mut always = DStarLite::new(g, costs, start, goal, PlannerConfig::default()).unwrap();
     let mut never = always.clone();
     always.set_fresh_fraction(f64::INFINITY);
     never.set_fresh_fraction(0.0);
     always.compute();
     never.compute();
+    (always, never)
+}
+
+#[test]
+fn a_rise_near_the_goal_searches_afresh_exactly_like_a_new_planner() {
+    let (g, mut costs) = rooms();
+    let config = PlannerConfig::default();
+    let (start, goal) = ((100, 100), (15, 10));
+    let (mut always, mut never) = always_and_never(g, &costs, start, goal);
     // Block the route two cells from the goal.
     let path = never.path().unwrap();
     let (bx, by) = path[path.len() - 3];
@@ -814,12 +826,7 @@ fn a_rise_near_the_goal_off_the_route_is_repaired_not_searched_afresh() {
     let (g, mut costs) = rooms();
     let config = PlannerConfig::default();
     let (start, goal) = ((100, 100), (15, 10));
-    let mut always = DStarLite::new(g, &costs, start, goal, config).unwrap();
-    let mut never = always.clone();
-    always.set_fresh_fraction(f64::INFINITY);
-    never.set_fresh_fraction(0.0);
-    always.compute();
-    never.compute();
+    let (mut always, mut never) = always_and_never(g, &costs, start, goal);
     // Raise the free cells beside the last part of the route (not on it), towards the start.
     let path = never.path().unwrap();
     let on_path = |c: (usize, usize)| path.contains(&c);

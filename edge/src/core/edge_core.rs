@@ -23,9 +23,7 @@ use super::occupancy_cache::OccupancyCache;
 use super::query_failure::QueryFailure;
 use super::rates::RateMeter;
 use crate::control::{ControlError, CostGridRef, Mppi, RobotState};
-use crate::map::{
-    Anxiety, CostMapEngine, HazardMasks, MapError, MapSnapshot, MaskedHazard, PriorMap,
-};
+use crate::map::{Anxiety, CostMapEngine, HazardMasks, MapError, MapSnapshot, MaskedHazard};
 use crate::perceive::{HazardQuery, PerceiveError, Segmenter};
 use crate::plan::global::GlobalRoute;
 use crate::plan::{DStarLite, PlanOutcome, nearest_cell_below};
@@ -199,13 +197,7 @@ impl EdgeCore {
     /// segmenter looks for.
     pub fn restore_snapshot(&mut self, snapshot: MapSnapshot) -> Result<(), CoreError> {
         snapshot.validate()?;
-        // The snapshot holds what the map learnt; the static prior comes from its file, as
-        // for a new map.
-        let prior = match &self.config.map.obstacle.prior_map_yaml {
-            Some(path) => Some(PriorMap::load(path)?),
-            None => None,
-        };
-        let mut engine = CostMapEngine::restore(self.config.map.clone(), snapshot, prior)?;
+        let mut engine = CostMapEngine::restore(self.config.map.clone(), snapshot)?;
         self.reaches.apply(&mut engine);
         if self.report.is_none() {
             // Until the cloud's next report, look again for every hazard the map remembers,

@@ -152,7 +152,7 @@ mod tests {
     #[test]
     fn the_digest_survives_snapshot_and_restore() {
         let engine = engine();
-        let restored = CostMapEngine::restore(config(), engine.snapshot(), None).unwrap();
+        let restored = CostMapEngine::restore(config(), engine.snapshot()).unwrap();
         assert_eq!(summarize(&restored), summarize(&engine));
     }
 

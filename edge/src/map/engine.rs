@@ -14,7 +14,7 @@ use super::hazard_memory::HazardMemory;
 use super::inflation::Inflation;
 use super::masks::HazardMasks;
 use super::obstacle::{ObstacleLayer, walk_ray};
-use super::prior::PriorMap;
+use super::prior::{PriorMap, configured_prior};
 use super::projection::{FrameObservation, Projector};
 use super::propagate::{PropagationStats, Propagator};
 use super::reach::ReachLayer;
@@ -81,10 +81,7 @@ impl CostMapEngine {
         config.validate()?;
         let geometry =
             GridGeometry::centered(config.width, config.height, config.resolution, cx, cy);
-        let prior = match &config.obstacle.prior_map_yaml {
-            Some(path) => Some(PriorMap::load(path)?),
-            None => None,
-        };
+        let prior = configured_prior(&config)?;
         Self::with_geometry(config, geometry, prior)
     }
 
@@ -397,7 +394,7 @@ impl CostMapEngine {
 
     /// Recomputes fused and planning cost inside `rect`, recording planning changes.
     fn fuse(&mut self, rect: CellRect) {
-        use super::obstacle::{PRIOR_OCCUPIED, PRIOR_UNKNOWN};
+        use super::obstacle::{is_known, obstacle_cost};
         let w = self.geometry.width;
         self.dirty.add(rect);
         // Below every cost, so `max` with it changes nothing when unknown cells are not
@@ -421,9 +418,8 @@ impl CostMapEngine {
             planning_row.resize(n, 0.0);
             let planning_row = &mut planning_row[..n];
             for k in 0..n {
-                let occupied = occupied[k] | (prior[k] == PRIOR_OCCUPIED);
-                let known = observed[k] | (prior[k] != PRIOR_UNKNOWN);
-                let obstacle = if occupied { 1.0f32 } else { 0.0 };
+                let known = is_known(observed[k], prior[k]);
+                let obstacle = obstacle_cost(occupied[k], prior[k]);
                 let v = obstacle.max(hazard[k]).max(experience[k]).min(1.0);
                 fused[k] = v;
                 let p = v.max(inflated[k]).max(footprint[k]);
@@ -654,13 +650,11 @@ impl CostMapEngine {
         }
     }
 
-    /// An engine holding a snapshot's memory, with derived layers rebuilt.
-    pub fn restore(
-        config: MapConfig,
-        snapshot: MapSnapshot,
-        prior: Option<PriorMap>,
-    ) -> Result<Self, MapError> {
+    /// An engine holding a snapshot's memory, with the static prior `config` names loaded
+    /// (as [`new`](Self::new) does) and derived layers rebuilt.
+    pub fn restore(config: MapConfig, snapshot: MapSnapshot) -> Result<Self, MapError> {
         snapshot.validate()?;
+        let prior = configured_prior(&config)?;
         let mut engine = Self::with_geometry(config, snapshot.geometry, prior)?;
         for name in &snapshot.labels {
             engine.labels.intern(name);

@@ -26,6 +26,19 @@ pub struct ObstacleLayer {
     newly_observed: CellRect,
 }
 
+/// A cell's obstacle cost from its sensed state and its prior: 1 when either says
+/// occupied, else 0 (without branches, for row passes).
+#[inline(always)]
+pub(super) fn obstacle_cost(occupied: bool, prior: u8) -> f32 {
+    f32::from(u8::from(occupied | (prior == PRIOR_OCCUPIED)))
+}
+
+/// Whether a cell's state is known: observed, or given by the prior.
+#[inline(always)]
+pub(super) fn is_known(observed: bool, prior: u8) -> bool {
+    observed | (prior != PRIOR_UNKNOWN)
+}
+
 impl ObstacleLayer {
     pub fn new(cells: usize) -> Self {
         Self {
@@ -42,13 +55,13 @@ impl ObstacleLayer {
     /// Cost contribution of a cell: 1 when an obstacle (sensed or prior), else 0.
     #[inline]
     pub fn cost(&self, i: usize) -> f32 {
-        if self.occupied[i] || self.prior[i] == PRIOR_OCCUPIED { 1.0 } else { 0.0 }
+        obstacle_cost(self.occupied[i], self.prior[i])
     }
 
     /// Whether the cell's state is known (observed or given by the prior).
     #[inline]
     pub fn known(&self, i: usize) -> bool {
-        self.observed[i] || self.prior[i] != PRIOR_UNKNOWN
+        is_known(self.observed[i], self.prior[i])
     }
 
     /// Bounds of the cells first observed since the last call (then forgotten).

@@ -72,10 +72,7 @@ impl PriorMap {
         {
             return Err(MapError::file(yaml_path, "need 0 <= free_thresh <= occupied_thresh <= 1"));
         }
-        let image_path: PathBuf = {
-            let p = PathBuf::from(&meta.image);
-            if p.is_absolute() { p } else { yaml_path.parent().unwrap_or(Path::new(".")).join(p) }
-        };
+        let image_path = image_path(yaml_path, &meta.image);
         let reader =
             image::ImageReader::open(&image_path).map_err(|e| MapError::file(&image_path, e))?;
         let reader = reader.with_guessed_format().map_err(|e| MapError::file(&image_path, e))?;
@@ -138,6 +135,18 @@ impl PriorMap {
         }
         self.cells[y * self.width + x]
     }
+}
+
+/// The image a map_server YAML at `yaml_path` names: `image` itself when absolute, else
+/// relative to the YAML's folder.
+pub(super) fn image_path(yaml_path: &Path, image: &str) -> PathBuf {
+    let p = PathBuf::from(image);
+    if p.is_absolute() { p } else { yaml_path.parent().unwrap_or(Path::new(".")).join(p) }
+}
+
+/// The prior map `config` names (`[map.obstacle] prior_map_yaml`), loaded; `None` without one.
+pub fn configured_prior(config: &super::MapConfig) -> Result<Option<PriorMap>, MapError> {
+    config.obstacle.prior_map_yaml.as_ref().map(PriorMap::load).transpose()
 }
 
 fn classify(value: u8, meta: &MapServerYaml) -> Option<u8> {

@@ -37,10 +37,7 @@ impl PriorMapFiles {
         let Some(image) = meta.get(&image_key).and_then(|v| v.as_str()) else {
             return Err(MapError::file(yaml_path, "no `image` naming the map's image"));
         };
-        let image_path = {
-            let p = PathBuf::from(image);
-            if p.is_absolute() { p } else { yaml_path.parent().unwrap_or(Path::new(".")).join(p) }
-        };
+        let image_path = super::prior::image_path(yaml_path, image);
         let extension = image_path
             .extension()
             .and_then(|e| e.to_str())
