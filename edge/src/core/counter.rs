@@ -33,6 +33,8 @@ pub enum Counter {
     PlanNoFreeCell,
     PlanNoPath,
     PlanIncomplete,
+    /// Plan steps left to the next frame because the map's window moved in this one.
+    PlanDeferred,
     Replans,
     CloudLinkLost,
     PublishFailures,
@@ -46,7 +48,7 @@ pub enum Counter {
 
 impl Counter {
     /// Every counter, in declaration order.
-    pub const ALL: [Counter; 26] = [
+    pub const ALL: [Counter; 27] = [
         Counter::FramesRejected,
         Counter::FramesOutOfOrder,
         Counter::FramesDropped,
@@ -65,6 +67,7 @@ impl Counter {
         Counter::PlanNoFreeCell,
         Counter::PlanNoPath,
         Counter::PlanIncomplete,
+        Counter::PlanDeferred,
         Counter::Replans,
         Counter::CloudLinkLost,
         Counter::PublishFailures,
@@ -96,6 +99,7 @@ impl Counter {
             Counter::PlanNoFreeCell => "plan_no_free_cell",
             Counter::PlanNoPath => "plan_no_path",
             Counter::PlanIncomplete => "plan_incomplete",
+            Counter::PlanDeferred => "plan_deferred",
             Counter::Replans => "replans",
             Counter::CloudLinkLost => "cloud_link_lost",
             Counter::PublishFailures => "publish_failures",

@@ -104,6 +104,8 @@ pub struct EdgeCore {
     cloud_link: CloudLink,
     last_replan_at: Option<f64>,
     last_plan: Option<(f64, Vec<(f64, f64)>)>,
+    /// The last frame moved the window and left the planner's shift to this one.
+    plan_deferred: bool,
     last_cmd: VelocityCommand,
     frames: u64,
     frame_rate: RateMeter,
@@ -157,6 +159,7 @@ impl EdgeCore {
             cloud_link: CloudLink::Unknown,
             last_replan_at: None,
             last_plan: None,
+            plan_deferred: false,
             last_cmd: VelocityCommand::stop(0.0),
             frames: 0,
             frame_rate: RateMeter::new(2.0),
@@ -407,7 +410,7 @@ impl EdgeCore {
         let since = |start: Duration| clock.now().saturating_sub(start);
         let t_follow = clock.now();
         // A shift is reported by the map's next `take_changes`; the planner follows it.
-        map.follow(pose.x, pose.y);
+        let window_moved = map.follow(pose.x, pose.y).is_some();
         let t_follow = since(t_follow);
         let t1 = clock.now();
         map.integrate_frame(&depth_frame(frame), masks.as_ref())?;
@@ -424,7 +427,7 @@ impl EdgeCore {
         let t_map = since(t1);
 
         let t2 = clock.now();
-        let plan = self.plan(pose, now);
+        let plan = self.plan(pose, now, window_moved);
         let t_plan = since(t2);
         let t3 = clock.now();
         let cmd = self.control(pose, now, &plan)?;
@@ -455,10 +458,22 @@ impl EdgeCore {
         Ok(FrameOutput { cmd, costmap, keyframe, plan, masks })
     }
 
-    fn plan(&mut self, pose: Pose2, now: f64) -> PlanState {
+    /// The plan step. A frame that moved the map's window (`window_moved`) leaves the
+    /// planner's own shift to the next frame, so the two never share one: it drives on the
+    /// last path, whose world coordinates hold on the moved map, and the next frame shifts
+    /// and replans on everything that changed in between.
+    fn plan(&mut self, pose: Pose2, now: f64, window_moved: bool) -> PlanState {
         let Some(goal) = self.goal else { return PlanState::NoGoal };
         if (goal.x - pose.x).hypot(goal.y - pose.y) <= self.config.goal_tolerance_m {
             return PlanState::Reached;
+        }
+        let defer = window_moved && !self.plan_deferred && self.planner.is_some();
+        self.plan_deferred = false;
+        if let (true, Some((cost, path))) = (defer, &self.last_plan) {
+            let (cost, path) = (*cost, path.clone());
+            self.plan_deferred = true;
+            self.counters.bump(Counter::PlanDeferred);
+            return PlanState::Following { cost, path };
         }
         let Some(map) = self.map.as_mut() else { return PlanState::NoPath };
         let geometry = *map.geometry();

@@ -550,12 +550,16 @@ impl CostMapEngine {
         g.origin_x += dx as f64 * g.resolution;
         g.origin_y += dy as f64 * g.resolution;
         let exposed = exposed_strips(w, h, dx, dy);
-        // The layers move as two groups of about the same size, the evidence on a scoped
-        // helper thread and the derived costs on this one: the move is memory-bound.
+        // The layers move as two groups of about the same size, the evidence with the
+        // hazard and fused costs on a scoped helper thread and the other derived costs on
+        // this one: the move is memory-bound. The hazard state moves only over its span.
         let (memory, hazard, obstacle) = (&mut self.memory, &mut self.hazard, &mut self.obstacle);
+        let (hazard_cost, fused) = (&mut self.hazard_cost, &mut self.fused);
         let exposed_ref = &exposed;
         std::thread::scope(|scope| {
             scope.spawn(move || {
+                shift_grid(hazard_cost, w, h, dx, dy, 0.0);
+                shift_grid(fused, w, h, dx, dy, 0.0);
                 // The cells a move takes out are those the opposite move would expose.
                 memory.keep_leaving(hazard, w, &exposed_strips(w, h, -dx, -dy), (dx, dy));
                 let o = obstacle;
@@ -563,20 +567,10 @@ impl CostMapEngine {
                 shift_grid(&mut o.observed, w, h, dx, dy, false);
                 shift_grid(&mut o.occupied, w, h, dx, dy, false);
                 shift_grid(&mut o.prior, w, h, dx, dy, super::obstacle::PRIOR_UNKNOWN);
-                let z = &mut *hazard;
-                shift_grid(&mut z.level, w, h, dx, dy, 0);
-                shift_grid(&mut z.label, w, h, dx, dy, super::hazard::NO_LABEL);
-                shift_grid(&mut z.accepted, w, h, dx, dy, false);
-                shift_grid(&mut z.history, w, h, dx, dy, 0);
-                shift_grid(&mut z.history_frame, w, h, dx, dy, 0);
-                shift_grid(&mut z.pending, w, h, dx, dy, 0);
-                shift_grid(&mut z.pending_label, w, h, dx, dy, super::hazard::NO_LABEL);
-                shift_grid(&mut z.misses, w, h, dx, dy, 0);
+                hazard.shift((w, h), (dx, dy));
                 memory.restore_exposed(hazard, w, exposed_ref);
             });
             shift_grid(&mut self.experience.value, w, h, dx, dy, 0.0);
-            shift_grid(&mut self.hazard_cost, w, h, dx, dy, 0.0);
-            shift_grid(&mut self.fused, w, h, dx, dy, 0.0);
             shift_grid(&mut self.inflated, w, h, dx, dy, 0.0);
             shift_grid(&mut self.planning, w, h, dx, dy, 0.0);
             shift_grid(&mut self.footprint_hazard, w, h, dx, dy, 0.0);
@@ -659,9 +653,11 @@ impl CostMapEngine {
         for name in &snapshot.labels {
             engine.labels.intern(name);
         }
-        engine.hazard.level = snapshot.hazard_level;
-        engine.hazard.label = snapshot.hazard_label;
-        engine.hazard.accepted = snapshot.hazard_accepted;
+        engine.hazard.set_accepted_cells(
+            snapshot.hazard_level,
+            snapshot.hazard_label,
+            snapshot.hazard_accepted,
+        );
         let oc = engine.config.obstacle.occupied_log_odds;
         engine.obstacle.occupied = snapshot.obstacle_log_odds.iter().map(|&l| l > oc).collect();
         engine.obstacle.log_odds = snapshot.obstacle_log_odds;

@@ -182,6 +182,53 @@ pub fn shift_grid<T: Copy>(data: &mut [T], w: usize, h: usize, dx: i64, dy: i64,
     }
 }
 
+/// [`shift_grid`] for a grid whose cells outside the index span `lo..hi` all hold `fill`:
+/// only the span moves, the cells it leaves and the exposed ones inside its new place are
+/// filled, and the result is the same. `grid` is `(w, h, dx, dy)`. Returns the new span.
+pub fn shift_span<T: Copy>(
+    data: &mut [T],
+    (w, h, dx, dy): (usize, usize, i64, i64),
+    fill: T,
+    (lo, hi): (usize, usize),
+) -> (usize, usize) {
+    let (wi, hi_rows, n) = (w as i64, h as i64, data.len() as i64);
+    let hi = hi.min(data.len());
+    if lo >= hi {
+        return (0, 0);
+    }
+    if dx.abs() >= wi || dy.abs() >= hi_rows {
+        data[lo..hi].fill(fill);
+        return (0, 0);
+    }
+    // New cell p holds old cell p + k: the span lands on [dlo, dhi).
+    let k = dy * wi + dx;
+    let dlo = (lo as i64 - k).clamp(0, n) as usize;
+    let dhi = (hi as i64 - k).clamp(0, n) as usize;
+    if dlo < dhi {
+        data.copy_within((dlo as i64 + k) as usize..(dhi as i64 + k) as usize, dlo);
+    }
+    // What the span held outside its new place goes back to the fill.
+    data[lo..hi.min(dlo).max(lo)].fill(fill);
+    data[dhi.max(lo).min(hi)..hi].fill(fill);
+    if dlo >= dhi {
+        return (0, 0);
+    }
+    // Exposed rows and columns hold fill everywhere outside [dlo, dhi) already.
+    let exposed_rows =
+        if dy > 0 { ((hi_rows - dy) * wi) as usize..data.len() } else { 0..((-dy) * wi) as usize };
+    let (a, b) = (exposed_rows.start.max(dlo), exposed_rows.end.min(dhi));
+    if a < b {
+        data[a..b].fill(fill);
+    }
+    if dx != 0 {
+        let (x0, x1) = if dx > 0 { ((wi - dx) as usize, w) } else { (0, (-dx) as usize) };
+        for y in dlo / w..=(dhi - 1) / w {
+            data[y * w + x0..y * w + x1].fill(fill);
+        }
+    }
+    (dlo, dhi)
+}
+
 /// Writes rows `first_row..` of a shifted copy of `src` into `rows` (whole rows of a grid
 /// `w` wide and `h` high): new `(x, y)` holds old `(x + dx, y + dy)`, `fill` where that is
 /// outside the grid. Disjoint row ranges of one copy can be written on different threads.
@@ -237,6 +284,29 @@ mod tests {
         assert_eq!(a.union(&b), CellRect::new(2, 1, 11, 4));
         assert_eq!(a.expand(5, 8, 100), CellRect::new(0, 0, 8, 9));
         assert_eq!(CellRect::default().union(&a), a);
+    }
+
+    #[test]
+    fn a_span_shift_is_the_whole_grid_shift_when_the_rest_is_fill() {
+        let (w, h) = (7usize, 5usize);
+        let n = w * h;
+        for dx in -8..=8i64 {
+            for dy in -6..=6i64 {
+                for (lo, hi) in [(0, n), (3, 4), (8, 23), (0, 1), (n - 1, n), (12, 12)] {
+                    let old: Vec<i32> = (0..n as i32)
+                        .map(|i| if (lo..hi).contains(&(i as usize)) { i } else { -1 })
+                        .collect();
+                    let mut whole = old.clone();
+                    shift_grid(&mut whole, w, h, dx, dy, -1);
+                    let mut span = old.clone();
+                    let (a, b) = shift_span(&mut span, (w, h, dx, dy), -1, (lo, hi));
+                    assert_eq!(span, whole, "dx {dx} dy {dy} span {lo}..{hi}");
+                    for (i, v) in span.iter().enumerate() {
+                        assert!(*v == -1 || (a..b).contains(&i), "cell {i} outside the new span");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

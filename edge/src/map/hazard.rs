@@ -8,7 +8,7 @@ use lac_shared::normalize_label;
 
 use super::anxiety::Anxiety;
 use super::config::{ForgettingPolicy, HazardConfig};
-use super::grid::{CellRect, dense};
+use super::grid::{CellRect, dense, shift_span};
 use super::projection::HazardHit;
 
 /// No label in a cell.
@@ -66,6 +66,9 @@ pub struct HazardLayer {
     pub(crate) misses: Vec<u16>,
     seen_stamp: Vec<u32>,
     frame: u32,
+    /// Cell indices `lo..hi` outside which every cell holds the defaults, so a window shift
+    /// moves only that span (hazards are usually a few square metres of the window).
+    extent: (usize, usize),
 }
 
 impl HazardLayer {
@@ -81,7 +84,47 @@ impl HazardLayer {
             misses: dense(cells, 0),
             seen_stamp: dense(cells, 0),
             frame: 0,
+            extent: (0, 0),
         }
+    }
+
+    /// Notes that cell `c` may hold more than the defaults.
+    #[inline]
+    fn touch(&mut self, c: usize) {
+        let (lo, hi) = self.extent;
+        self.extent = if lo >= hi { (c, c + 1) } else { (lo.min(c), hi.max(c + 1)) };
+    }
+
+    /// Replaces the accepted state of every cell (a restored snapshot).
+    pub(crate) fn set_accepted_cells(
+        &mut self,
+        level: Vec<u8>,
+        label: Vec<u16>,
+        accepted: Vec<bool>,
+    ) {
+        self.level = level;
+        self.label = label;
+        self.accepted = accepted;
+        self.extent = (0, self.level.len());
+    }
+
+    /// Moves every field with a window shift of a `w` x `h` grid by `(dx, dy)` (new cell
+    /// `(x, y)` = old `(x + dx, y + dy)`), entering cells at the defaults; only the span of
+    /// cells that may hold more than the defaults is moved.
+    pub(crate) fn shift(&mut self, (w, h): (usize, usize), (dx, dy): (i64, i64)) {
+        let span = self.extent;
+        if span.0 >= span.1 {
+            return;
+        }
+        let grid = (w, h, dx, dy);
+        shift_span(&mut self.level, grid, 0, span);
+        shift_span(&mut self.label, grid, NO_LABEL, span);
+        shift_span(&mut self.accepted, grid, false, span);
+        shift_span(&mut self.history, grid, 0, span);
+        shift_span(&mut self.history_frame, grid, 0, span);
+        shift_span(&mut self.pending, grid, 0, span);
+        shift_span(&mut self.pending_label, grid, NO_LABEL, span);
+        self.extent = shift_span(&mut self.misses, grid, 0, span);
     }
 
     pub fn level(&self) -> &[u8] {
@@ -136,6 +179,7 @@ impl HazardLayer {
         let mut changed = CellRect::default();
         for hit in hits {
             let c = hit.cell as usize;
+            self.touch(c);
             self.seen_stamp[c] = frame;
             let age = frame.wrapping_sub(self.history_frame[c]);
             let old = if age >= 16 { 0 } else { self.history[c] << age };
@@ -211,6 +255,12 @@ impl HazardLayer {
         for c in 0..self.level.len() {
             self.clear_cell(c);
         }
+        // Only the history frames may differ from the defaults now.
+        let (lo, hi) = self.extent;
+        if lo < hi {
+            self.history_frame[lo..hi].fill(0);
+        }
+        self.extent = (0, 0);
     }
 
     /// Sets a cell directly (restoring a snapshot, tests, benchmarks); level 0 with a
@@ -219,9 +269,112 @@ impl HazardLayer {
         if level == 0 && label == NO_LABEL {
             self.clear_cell(c);
         } else {
+            self.touch(c);
             self.level[c] = level.min(3);
             self.label[c] = label;
             self.accepted[c] = true;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::map::grid::shift_grid;
+
+    const W: usize = 9;
+    const H: usize = 7;
+
+    #[derive(Debug, Clone)]
+    enum Op {
+        Hits(Vec<usize>, u16, u8),
+        Set(usize, u8, u16),
+        Shift(i64, i64),
+        Clear,
+    }
+
+    fn op() -> impl Strategy<Value = Op> {
+        let cells = prop::collection::vec(0..W * H, 0..6);
+        prop_oneof![
+            4 => (cells, 0u16..3, 0u8..4).prop_map(|(c, l, a)| Op::Hits(c, l, a)),
+            2 => (0..W * H, 0u8..4, prop_oneof![Just(NO_LABEL), 0u16..3])
+                .prop_map(|(c, level, label)| Op::Set(c, level, label)),
+            3 => (-10i64..=10, -8i64..=8).prop_map(|(dx, dy)| Op::Shift(dx, dy)),
+            1 => Just(Op::Clear),
+        ]
+    }
+
+    /// The window shift of every field in full, the reference for the span shift.
+    fn shift_whole(z: &mut HazardLayer, dx: i64, dy: i64) {
+        shift_grid(&mut z.level, W, H, dx, dy, 0);
+        shift_grid(&mut z.label, W, H, dx, dy, NO_LABEL);
+        shift_grid(&mut z.accepted, W, H, dx, dy, false);
+        shift_grid(&mut z.history, W, H, dx, dy, 0);
+        shift_grid(&mut z.history_frame, W, H, dx, dy, 0);
+        shift_grid(&mut z.pending, W, H, dx, dy, 0);
+        shift_grid(&mut z.pending_label, W, H, dx, dy, NO_LABEL);
+        shift_grid(&mut z.misses, W, H, dx, dy, 0);
+        z.extent = (0, W * H);
+    }
+
+    fn fields(z: &HazardLayer) -> impl PartialEq + std::fmt::Debug {
+        let z = z.clone();
+        (
+            z.level,
+            z.label,
+            z.accepted,
+            z.history,
+            z.history_frame,
+            z.pending,
+            z.pending_label,
+            z.misses,
+        )
+    }
+
+    proptest! {
+        #[test]
+        fn shifting_the_span_equals_shifting_the_whole_window(ops in prop::collection::vec(op(), 0..40)) {
+            let config = HazardConfig {
+                window: 4,
+                min_hits: 2,
+                forgetting: ForgettingPolicy::AfterMisses { frames: 2 },
+            };
+            let mut span = HazardLayer::new(W * H);
+            let mut whole = span.clone();
+            for op in ops {
+                match op {
+                    Op::Hits(cells, label_id, level) => {
+                        let mut cells = cells;
+                        cells.sort_unstable();
+                        cells.dedup();
+                        let anxiety = if level == 0 { Anxiety::Unscored } else { Anxiety::Level(level) };
+                        let hits: Vec<HazardHit> = cells
+                            .iter()
+                            .map(|&c| HazardHit { cell: c as u32, label_id, anxiety })
+                            .collect();
+                        // Every cell is in view, so forgetting runs too.
+                        let in_view: Vec<u32> = (0..(W * H) as u32).collect();
+                        let a = span.integrate(&config, W, &hits, &in_view);
+                        let b = whole.integrate(&config, W, &hits, &in_view);
+                        prop_assert_eq!(a, b);
+                    }
+                    Op::Set(c, level, label) => {
+                        span.set_cell(c, level, label);
+                        whole.set_cell(c, level, label);
+                    }
+                    Op::Shift(dx, dy) => {
+                        span.shift((W, H), (dx, dy));
+                        shift_whole(&mut whole, dx, dy);
+                    }
+                    Op::Clear => {
+                        span.clear();
+                        whole.clear();
+                    }
+                }
+                prop_assert_eq!(fields(&span), fields(&whole));
+            }
         }
     }
 }

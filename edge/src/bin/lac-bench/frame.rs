@@ -1,6 +1,6 @@
 //! `lac-bench frame`: the whole edge core per 640x480 frame (label-image segmentation,
 //! map update, plan step, control step) on an 800x800 map while the robot walks towards
-//! three hazards; prints median and p99 milliseconds of the whole call and p50, p90, p99
+//! three hazards; prints median, p99 and max milliseconds of the whole call and p50, p90, p99
 //! and max of each stage the core records (`segment`, `map`, `recentre`, `plan`,
 //! `control`, `total`). With `--record FILE` it runs the same frames twice at 10 Hz,
 //! without and with an MCAP recording, and prints both (see `frame_record`).
@@ -165,6 +165,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         timed_pass(frames, None, None)?;
     let median = percentile(&mut times, 50);
     let p99 = percentile(&mut times, 99);
+    let max = percentile(&mut times, 100);
     // In the order a frame goes through them; stages the core may add later come last.
     let order = ["segment", "map", "recentre", "plan", "control", "total"];
     let rank = |k: &str| order.iter().position(|o| *o == k).unwrap_or(order.len());
@@ -184,6 +185,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         "frames": frames,
         "median_ms": median,
         "p99_ms": p99,
+        "max_ms": max,
         "stage_median_ms": stage_medians,
         "stage_ms": stage_percentiles,
         "frames_over_33ms": recenters_or_spikes,
@@ -193,7 +195,7 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         println!("{row}");
     } else {
         println!(
-            "edge core per 640x480 frame: median {median:.2} ms, p99 {p99:.2} ms over {frames} frames"
+            "edge core per 640x480 frame: median {median:.2} ms, p99 {p99:.2} ms, max {max:.2} ms over {frames} frames"
         );
         for (stage, f) in &stage_figures {
             println!(
@@ -205,10 +207,30 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The `p`-th percentile (nearest rank, `v[len * p / 100]`) of a non-empty series.
+/// The `p`-th percentile of a non-empty series by nearest rank: the smallest value with at
+/// least `p` % of the series at or below it (`v[ceil(len * p / 100) - 1]` sorted; of 100
+/// frames, p99 is the second slowest and `max` the slowest).
 pub fn percentile(v: &mut [f64], p: usize) -> f64 {
     v.sort_by(f64::total_cmp);
-    v[(v.len() * p / 100).min(v.len() - 1)]
+    let rank = (v.len() * p).div_ceil(100).max(1);
+    v[rank.min(v.len()) - 1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percentile;
+
+    #[test]
+    fn nearest_rank_percentiles_of_one_to_a_hundred_are_their_ranks() {
+        let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
+        for p in [1, 50, 90, 99, 100] {
+            assert_eq!(percentile(&mut v, p), p as f64);
+        }
+        let mut three = vec![3.0, 1.0, 2.0];
+        assert_eq!(percentile(&mut three, 50), 2.0);
+        assert_eq!(percentile(&mut three, 99), 3.0);
+        assert_eq!(percentile(&mut [7.0], 0), 7.0);
+    }
 }
 
 /// One stage's milliseconds over the timed frames.

@@ -1,0 +1,107 @@
+//! The core across rolling-window recentres: the frame that moves the map's window drives on
+//! the last path and leaves the planner's shift to the next frame, which then plans exactly
+//! what a planner started from scratch on the moved window plans.
+
+use lac_edge::core::{Counter, EdgeConfig, EdgeCore, PlanState};
+use lac_edge::map::{CostMapEngine, GridGeometry};
+use lac_edge::perceive::LabelImageSegmenter;
+use lac_edge::plan::{DStarLite, PlanOutcome, PlannerConfig};
+use lac_shared::{Goal, Pose3};
+
+mod node_support;
+
+const SIZE: usize = 160;
+const RESOLUTION: f64 = 0.05;
+
+/// The least cost from `pose` to `goal` on the core's current map, from a planner started
+/// from scratch with no expansion budget.
+fn from_scratch(
+    core: &EdgeCore,
+    planner: PlannerConfig,
+    pose: (f64, f64),
+    goal: (f64, f64),
+) -> f64 {
+    let map = core.map().expect("the core has a map");
+    let g = *map.geometry();
+    let cell = |(x, y): (f64, f64)| g.world_to_cell(x, y).expect("inside the window");
+    let config = PlannerConfig { max_expansions: None, ..planner };
+    let mut fresh = DStarLite::new(g, map.planning_cost(), cell(pose), cell(goal), config)
+        .expect("a valid grid");
+    match fresh.compute() {
+        PlanOutcome::Found { cost, .. } => cost,
+        other => panic!("no path from scratch: {other:?}"),
+    }
+}
+
+#[test]
+fn a_recentre_frame_drives_on_the_last_path_and_the_next_plans_as_from_scratch() {
+    let mut config = EdgeConfig::default();
+    config.map.width = SIZE;
+    config.map.height = SIZE;
+    config.map.recenter_distance_m = 0.6;
+    config.map.obstacle.online = false;
+    config.keyframe.enabled = false;
+    config.controller.samples = 64;
+    config.controller.steps = 10;
+    config.controller.threads = 1;
+    let planner_config = config.planner;
+    let start = (0.0, 0.0);
+    let goal = (3.5, 0.4);
+    // Two level-3 hazards across the straight line, so the route bends around them.
+    let geometry = GridGeometry::centered(SIZE, SIZE, RESOLUTION, start.0, start.1);
+    let mut engine = CostMapEngine::with_geometry(config.map.clone(), geometry, None).unwrap();
+    let mut hazard = Vec::new();
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            let (wx, wy) = geometry.cell_center(x, y);
+            let near = |cx: f64, cy: f64| (wx - cx).hypot(wy - cy) <= 0.35;
+            if near(1.6, 0.1) || near(2.6, 0.5) {
+                hazard.push((geometry.index(x, y), 3u8, 0u16));
+            }
+        }
+    }
+    engine.labels_mut().intern("wet floor");
+    engine.set_hazard_cells(&hazard).unwrap();
+    let mut core = EdgeCore::new(config, Box::new(LabelImageSegmenter::new())).unwrap();
+    core.install_map(engine);
+    core.set_goal(Goal { x: goal.0, y: goal.1, yaw: None });
+
+    let mut previous: Option<(f64, Vec<(f64, f64)>)> = None;
+    let mut origin = (geometry.origin_x, geometry.origin_y);
+    let (mut recentres, mut checked_after) = (0, 0);
+    let mut after_recentre = false;
+    for seq in 0..50u64 {
+        let t = seq as f64 * 0.1;
+        // The robot drives straight at 0.05 m per frame, past the recentre distance.
+        let pose = (start.0 + 0.05 * seq as f64, start.1 + 0.004 * seq as f64);
+        let mut frame = node_support::frame_with_labels("go1", seq, t, None);
+        frame.header.base_in_world = Pose3::from_xyz_yaw(pose.0, pose.1, 0.0, 0.0);
+        let deferred_before = core.counter(Counter::PlanDeferred);
+        let out = core.on_frame(&frame, t).unwrap();
+        let PlanState::Following { cost, path } = out.plan else {
+            panic!("frame {seq}: no plan: {:?}", out.plan);
+        };
+        let g = *core.map().unwrap().geometry();
+        let moved = (g.origin_x, g.origin_y) != origin;
+        origin = (g.origin_x, g.origin_y);
+        let deferred = core.counter(Counter::PlanDeferred) - deferred_before;
+        if moved {
+            recentres += 1;
+            assert_eq!(deferred, 1, "frame {seq}: the window moved; the plan step must wait");
+            let (last_cost, last_path) = previous.clone().expect("a plan before the recentre");
+            assert_eq!((cost, &path), (last_cost, &last_path), "frame {seq}: not the last path");
+        } else {
+            assert_eq!(deferred, 0, "frame {seq}: only a recentre frame defers");
+            let expected = from_scratch(&core, planner_config, pose, goal);
+            assert!(
+                (cost - expected).abs() <= 1e-9 * expected,
+                "frame {seq}: planned {cost}, from scratch {expected}"
+            );
+            checked_after += usize::from(after_recentre);
+        }
+        after_recentre = moved;
+        previous = Some((cost, path));
+    }
+    assert!(recentres >= 2, "the drive recentred {recentres} times");
+    assert_eq!(checked_after, recentres, "every recentre was followed by a checked frame");
+}
