@@ -5,7 +5,7 @@
 use lac_edge::core::{Counter, EdgeConfig, EdgeCore, PlanState};
 use lac_edge::map::{CostMapEngine, GridGeometry};
 use lac_edge::perceive::LabelImageSegmenter;
-use lac_edge::plan::{DStarLite, PlanOutcome, PlannerConfig};
+use lac_edge::plan::{DStarLite, PlanOutcome, PlannerConfig, nearest_cell_below};
 use lac_shared::{Goal, Pose3};
 
 mod node_support;
@@ -14,7 +14,8 @@ const SIZE: usize = 160;
 const RESOLUTION: f64 = 0.05;
 
 /// The least cost from `pose` to `goal` on the core's current map, from a planner started
-/// from scratch with no expansion budget.
+/// from scratch with no expansion budget, between the cells the core snaps them to (the
+/// nearest known cell below the lethal cost, within 20 cells).
 fn from_scratch(
     core: &EdgeCore,
     planner: PlannerConfig,
@@ -23,10 +24,14 @@ fn from_scratch(
 ) -> f64 {
     let map = core.map().expect("the core has a map");
     let g = *map.geometry();
-    let cell = |(x, y): (f64, f64)| g.world_to_cell(x, y).expect("inside the window");
+    let costs = map.planning_cost();
+    let cell = |(x, y): (f64, f64)| {
+        let inside = g.world_to_cell(x, y).expect("inside the window");
+        nearest_cell_below(&g, costs, inside, planner.lethal_cost, 20).expect("a free cell")
+    };
     let config = PlannerConfig { max_expansions: None, ..planner };
-    let mut fresh = DStarLite::new(g, map.planning_cost(), cell(pose), cell(goal), config)
-        .expect("a valid grid");
+    let mut fresh =
+        DStarLite::new(g, costs, cell(pose), cell(goal), config).expect("a valid grid");
     match fresh.compute() {
         PlanOutcome::Found { cost, .. } => cost,
         other => panic!("no path from scratch: {other:?}"),
