@@ -30,8 +30,7 @@ fn from_scratch(
         nearest_cell_below(&g, costs, inside, planner.lethal_cost, 20).expect("a free cell")
     };
     let config = PlannerConfig { max_expansions: None, ..planner };
-    let mut fresh =
-        DStarLite::new(g, costs, cell(pose), cell(goal), config).expect("a valid grid");
+    let mut fresh = DStarLite::new(g, costs, cell(pose), cell(goal), config).expect("a valid grid");
     match fresh.compute() {
         PlanOutcome::Found { cost, .. } => cost,
         other => panic!("no path from scratch: {other:?}"),

@@ -216,23 +216,6 @@ pub fn percentile(v: &mut [f64], p: usize) -> f64 {
     v[rank.min(v.len()) - 1]
 }
 
-#[cfg(test)]
-mod tests {
-    use super::percentile;
-
-    #[test]
-    fn nearest_rank_percentiles_of_one_to_a_hundred_are_their_ranks() {
-        let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
-        for p in [1, 50, 90, 99, 100] {
-            assert_eq!(percentile(&mut v, p), p as f64);
-        }
-        let mut three = vec![3.0, 1.0, 2.0];
-        assert_eq!(percentile(&mut three, 50), 2.0);
-        assert_eq!(percentile(&mut three, 99), 3.0);
-        assert_eq!(percentile(&mut [7.0], 0), 7.0);
-    }
-}
-
 /// One stage's milliseconds over the timed frames.
 struct StageFigures {
     p50: f64,
@@ -249,5 +232,22 @@ impl StageFigures {
             p99: percentile(v, 99),
             max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percentile;
+
+    #[test]
+    fn nearest_rank_percentiles_of_one_to_a_hundred_are_their_ranks() {
+        let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
+        for p in [1, 50, 90, 99, 100] {
+            assert_eq!(percentile(&mut v, p), p as f64);
+        }
+        let mut three = vec![3.0, 1.0, 2.0];
+        assert_eq!(percentile(&mut three, 50), 2.0);
+        assert_eq!(percentile(&mut three, 99), 3.0);
+        assert_eq!(percentile(&mut [7.0], 0), 7.0);
     }
 }
