@@ -2,11 +2,10 @@
 //! the last path and leaves the planner's shift to the next frame, which then plans exactly
 //! what a planner started from scratch on the moved window plans.
 
-use lac_edge::core::{Counter, EdgeConfig, EdgeCore, PlanState};
+use lac_edge::core::{Counter, EdgeCore, PlanState};
 use lac_edge::map::{CostMapEngine, GridGeometry};
-use lac_edge::perceive::LabelImageSegmenter;
 use lac_edge::plan::{DStarLite, PlanOutcome, PlannerConfig, nearest_cell_below};
-use lac_shared::{Goal, Pose3};
+use lac_shared::Pose3;
 
 mod node_support;
 
@@ -39,36 +38,15 @@ fn from_scratch(
 
 #[test]
 fn a_recentre_frame_drives_on_the_last_path_and_the_next_plans_as_from_scratch() {
-    let mut config = EdgeConfig::default();
-    config.map.width = SIZE;
-    config.map.height = SIZE;
-    config.map.recenter_distance_m = 0.6;
-    config.map.obstacle.online = false;
-    config.keyframe.enabled = false;
-    config.controller.samples = 64;
-    config.controller.steps = 10;
-    config.controller.threads = 1;
+    let config = node_support::rolling_window_config(SIZE, 0.6, (64, 10));
     let planner_config = config.planner;
     let start = (0.0, 0.0);
     let goal = (3.5, 0.4);
     // Two level-3 hazards across the straight line, so the route bends around them.
     let geometry = GridGeometry::centered(SIZE, SIZE, RESOLUTION, start.0, start.1);
-    let mut engine = CostMapEngine::with_geometry(config.map.clone(), geometry, None).unwrap();
-    let mut hazard = Vec::new();
-    for y in 0..SIZE {
-        for x in 0..SIZE {
-            let (wx, wy) = geometry.cell_center(x, y);
-            let near = |cx: f64, cy: f64| (wx - cx).hypot(wy - cy) <= 0.35;
-            if near(1.6, 0.1) || near(2.6, 0.5) {
-                hazard.push((geometry.index(x, y), 3u8, 0u16));
-            }
-        }
-    }
-    engine.labels_mut().intern("wet floor");
-    engine.set_hazard_cells(&hazard).unwrap();
-    let mut core = EdgeCore::new(config, Box::new(LabelImageSegmenter::new())).unwrap();
-    core.install_map(engine);
-    core.set_goal(Goal { x: goal.0, y: goal.1, yaw: None });
+    let engine = CostMapEngine::with_geometry(config.map.clone(), geometry, None).unwrap();
+    let discs = [(1.6, 0.1, 0.35), (2.6, 0.5, 0.35)];
+    let mut core = node_support::core_with_hazard_discs(config, engine, &discs, goal);
 
     let mut previous: Option<(f64, Vec<(f64, f64)>)> = None;
     let mut origin = (geometry.origin_x, geometry.origin_y);

@@ -5,13 +5,12 @@
 
 use std::f64::consts::SQRT_2;
 
-use lac_edge::core::{EdgeConfig, EdgeCore, PlanState};
+use lac_edge::core::PlanState;
 use lac_edge::map::obstacle::{PRIOR_FREE, PRIOR_OCCUPIED, PRIOR_UNKNOWN};
 use lac_edge::map::{CostMapEngine, GridGeometry, InflationConfig, PriorMap};
-use lac_edge::perceive::LabelImageSegmenter;
 use lac_edge::plan::global::{CoarseGrid, PriorCost, search_route};
 use lac_edge::plan::{CornerRule, CostGraph, PlannerConfig};
-use lac_shared::{Goal, Pose3};
+use lac_shared::Pose3;
 use proptest::prelude::*;
 
 mod node_support;
@@ -407,38 +406,18 @@ struct Drive {
 /// hazard (level 3, radius 0.6 m) centred where the goal clamped to the first window
 /// lands.
 fn drive(global: bool) -> Drive {
-    let mut config = EdgeConfig::default();
-    config.map.width = 240;
-    config.map.height = 240;
-    config.map.recenter_distance_m = 3.0;
-    config.map.obstacle.online = false;
-    config.keyframe.enabled = false;
-    config.controller.samples = 256;
-    config.controller.steps = 24;
+    let mut config = node_support::rolling_window_config(240, 3.0, (256, 24));
     config.controller.dt = 0.1;
-    config.controller.threads = 1;
     config.planner.global.enabled = global;
     let start = (1.5, 2.5);
     let goal = (31.5, 2.5);
     let geometry = GridGeometry::centered(240, 240, 0.05, start.0, start.1);
-    let mut engine =
+    let engine =
         CostMapEngine::with_geometry(config.map.clone(), geometry, Some(corridor_prior())).unwrap();
     // The goal clamped to this window: its east edge on the corridor's centre line.
     let clamped = (geometry.origin_x + 240.0 * 0.05 - 0.025, goal.1);
-    let mut hazard = Vec::new();
-    for y in 0..240 {
-        for x in 0..240 {
-            let (wx, wy) = geometry.cell_center(x, y);
-            if (wx - clamped.0).hypot(wy - clamped.1) <= 0.6 {
-                hazard.push((geometry.index(x, y), 3u8, 0u16));
-            }
-        }
-    }
-    engine.labels_mut().intern("wet floor");
-    engine.set_hazard_cells(&hazard).unwrap();
-    let mut core = EdgeCore::new(config, Box::new(LabelImageSegmenter::new())).unwrap();
-    core.install_map(engine);
-    core.set_goal(Goal { x: goal.0, y: goal.1, yaw: None });
+    let mut core =
+        node_support::core_with_hazard_discs(config, engine, &[(clamped.0, clamped.1, 0.6)], goal);
 
     let (mut x, mut y, mut yaw) = (start.0, start.1, 0.0f64);
     let dt = 0.1;

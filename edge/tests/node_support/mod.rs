@@ -160,3 +160,49 @@ pub fn shared_status(actions: &[Action]) -> Option<&StatusShare> {
         _ => None,
     })
 }
+
+/// A core on `engine` heading for `goal`, with a level-3 "wet floor" hazard on every cell
+/// whose centre lies within one of the `discs` (`(x, y, radius)`, metres).
+pub fn core_with_hazard_discs(
+    config: EdgeConfig,
+    mut engine: lac_edge::map::CostMapEngine,
+    discs: &[(f64, f64, f64)],
+    goal: (f64, f64),
+) -> EdgeCore {
+    let g = *engine.geometry();
+    let mut hazard = Vec::new();
+    for y in 0..g.height {
+        for x in 0..g.width {
+            let (wx, wy) = g.cell_center(x, y);
+            if discs.iter().any(|&(cx, cy, r)| (wx - cx).hypot(wy - cy) <= r) {
+                hazard.push((g.index(x, y), 3u8, 0u16));
+            }
+        }
+    }
+    engine.labels_mut().intern("wet floor");
+    engine.set_hazard_cells(&hazard).expect("cells inside the window");
+    let mut core = EdgeCore::new(config, Box::new(LabelImageSegmenter::new())).expect("a config");
+    core.install_map(engine);
+    core.set_goal(lac_shared::Goal { x: goal.0, y: goal.1, yaw: None });
+    core
+}
+
+/// A core configuration for driving tests: a `size` x `size` rolling window that recentres
+/// past `recenter_distance_m`, no online obstacles, no keyframes, and a one-thread MPPI of
+/// `samples` x `steps`.
+pub fn rolling_window_config(
+    size: usize,
+    recenter_distance_m: f64,
+    (samples, steps): (usize, usize),
+) -> EdgeConfig {
+    let mut config = EdgeConfig::default();
+    config.map.width = size;
+    config.map.height = size;
+    config.map.recenter_distance_m = recenter_distance_m;
+    config.map.obstacle.online = false;
+    config.keyframe.enabled = false;
+    config.controller.samples = samples;
+    config.controller.steps = steps;
+    config.controller.threads = 1;
+    config
+}
