@@ -550,6 +550,9 @@ impl CostMapEngine {
         g.origin_x += dx as f64 * g.resolution;
         g.origin_y += dy as f64 * g.resolution;
         let exposed = exposed_strips(w, h, dx, dy);
+        // Hazard cells about to leave: the cost they spread over kept cells goes with them.
+        let leaving_sources =
+            hazard_sources(self.hazard.level(), w, &exposed_strips(w, h, -dx, -dy));
         // The layers move as two groups of about the same size, the evidence with the
         // hazard and fused costs on a scoped helper thread and the other derived costs on
         // this one: the move is memory-bound. The hazard state moves only over its span.
@@ -589,23 +592,37 @@ impl CostMapEngine {
             self.experience.rasterize(&self.geometry, *rect);
             self.sample_prior(*rect);
         }
-        // Cost near the edges may have come from cells that just left the window, and
-        // exposed cells may receive cost from cells that stayed: recompute both bands.
-        for rect in shift_dirty_bands(w, h, dx, dy, r) {
+        // Hazard cost spreads at most its radius from a hazard cell. It changes only near
+        // the cells that left (in `leaving_sources`) and near hazard cells within that
+        // radius of the exposed strips (those that entered, and those whose cost reaches
+        // into the strips, which are empty now); elsewhere the moved values hold.
+        let rf = self.footprint_propagator.max_radius();
+        let exposed_side = shift_exposed_bands(w, h, dx, dy, r.max(rf));
+        let near_exposed = hazard_sources(self.hazard.level(), w, &exposed_side);
+        let around_sources = |radius: usize| {
+            let mut rects = vec![near_exposed.expand(radius, w, h)];
+            rects.push(moved_expanded(leaving_sources, (dx, dy), radius, w, h));
+            rects.retain(|r| !r.is_empty());
+            rects
+        };
+        let cost_rects = around_sources(r);
+        for &rect in &cost_rects {
             self.propagate_cost(rect);
         }
-        let rf = self.footprint_propagator.max_radius();
-        for rect in shift_dirty_bands(w, h, dx, dy, rf) {
+        let footprint_rects = around_sources(rf);
+        for &rect in &footprint_rects {
             self.propagate_footprint(rect);
         }
+        // Inflation comes from obstacles, which are everywhere: both bands.
         let ri = self.inflation.radius();
-        for rect in shift_dirty_bands(w, h, dx, dy, ri) {
+        let inflation_bands = shift_dirty_bands(w, h, dx, dy, ri);
+        for &rect in &inflation_bands {
             let obstacle = &self.obstacle;
             self.inflation.update(|i| obstacle.is_occupied(i), w, h, rect, &mut self.inflated);
         }
-        // With every layer up to date, each recomputed cell is fused once: the bands grow
-        // with the radius, so the widest hold the others and the exposed strips.
-        for rect in shift_dirty_bands(w, h, dx, dy, r.max(rf).max(ri)) {
+        // With every layer up to date, the recomputed cells are fused; the inflation bands
+        // hold the exposed strips (new prior and experience).
+        for rect in inflation_bands.into_iter().chain(cost_rects).chain(footprint_rects) {
             self.fuse(rect);
         }
         if !reach_changed.is_empty() {
@@ -705,6 +722,52 @@ fn exposed_strips(w: usize, h: usize, dx: i64, dy: i64) -> Vec<CellRect> {
 /// Bands whose hazard cost must be recomputed after a shift of `(dx, dy)` with kernel
 /// reach `r`: the exposed strips grown by `r`, and width-`r` bands at the edges whose
 /// neighbours left the window.
+/// The bounding rectangle of the hazard cells (level above 0) inside `rects`.
+fn hazard_sources(levels: &[u8], w: usize, rects: &[CellRect]) -> CellRect {
+    let mut found = CellRect::default();
+    for rect in rects {
+        for y in rect.y0..rect.y1 {
+            let row = &levels[y * w + rect.x0..y * w + rect.x1];
+            if let (Some(first), Some(last)) =
+                (row.iter().position(|&l| l > 0), row.iter().rposition(|&l| l > 0))
+            {
+                found.include(rect.x0 + first, y);
+                found.include(rect.x0 + last, y);
+            }
+        }
+    }
+    found
+}
+
+/// `rect` (cells before a shift by `(dx, dy)`) in the window after it, grown by `radius`
+/// and clipped to the window.
+fn moved_expanded(
+    rect: CellRect,
+    (dx, dy): (i64, i64),
+    radius: usize,
+    w: usize,
+    h: usize,
+) -> CellRect {
+    if rect.is_empty() {
+        return rect;
+    }
+    let r = radius as i64;
+    let clip = |v: i64, max: usize| v.clamp(0, max as i64) as usize;
+    let moved = CellRect::new(
+        clip(rect.x0 as i64 - dx - r, w),
+        clip(rect.y0 as i64 - dy - r, h),
+        clip(rect.x1 as i64 - dx + r, w),
+        clip(rect.y1 as i64 - dy + r, h),
+    );
+    if moved.x0 >= moved.x1 || moved.y0 >= moved.y1 { CellRect::default() } else { moved }
+}
+
+/// The cells within `r` of the strips a shift by `(dx, dy)` exposes, the strips included.
+fn shift_exposed_bands(w: usize, h: usize, dx: i64, dy: i64, r: usize) -> Vec<CellRect> {
+    let exposed = exposed_strips(w, h, dx, dy);
+    exposed.iter().map(|s| s.expand(r, w, h)).filter(|s| !s.is_empty()).collect()
+}
+
 fn shift_dirty_bands(w: usize, h: usize, dx: i64, dy: i64, r: usize) -> Vec<CellRect> {
     let (wi, hi, ri) = (w as i64, h as i64, r as i64);
     if dx.abs() >= wi || dy.abs() >= hi {
