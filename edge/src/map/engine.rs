@@ -719,9 +719,6 @@ fn exposed_strips(w: usize, h: usize, dx: i64, dy: i64) -> Vec<CellRect> {
     out
 }
 
-/// Bands whose hazard cost must be recomputed after a shift of `(dx, dy)` with kernel
-/// reach `r`: the exposed strips grown by `r`, and width-`r` bands at the edges whose
-/// neighbours left the window.
 /// The bounding rectangle of the hazard cells (level above 0) inside `rects`.
 fn hazard_sources(levels: &[u8], w: usize, rects: &[CellRect]) -> CellRect {
     let mut found = CellRect::default();
@@ -768,6 +765,9 @@ fn shift_exposed_bands(w: usize, h: usize, dx: i64, dy: i64, r: usize) -> Vec<Ce
     exposed.iter().map(|s| s.expand(r, w, h)).filter(|s| !s.is_empty()).collect()
 }
 
+/// Bands whose cost from a kernel of reach `r` must be recomputed after a shift of
+/// `(dx, dy)`, whatever the sources: the exposed strips grown by `r`, and width-`r` bands
+/// at the edges whose neighbours left the window.
 fn shift_dirty_bands(w: usize, h: usize, dx: i64, dy: i64, r: usize) -> Vec<CellRect> {
     let (wi, hi, ri) = (w as i64, h as i64, r as i64);
     if dx.abs() >= wi || dy.abs() >= hi {
