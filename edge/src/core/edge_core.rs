@@ -469,8 +469,7 @@ impl EdgeCore {
         }
         let defer = window_moved && !self.plan_deferred && self.planner.is_some();
         self.plan_deferred = false;
-        if let (true, Some((cost, path))) = (defer, &self.last_plan) {
-            let (cost, path) = (*cost, path.clone());
+        if defer && let Some((cost, path)) = self.last_plan.clone() {
             self.plan_deferred = true;
             self.counters.bump(Counter::PlanDeferred);
             return PlanState::Following { cost, path };

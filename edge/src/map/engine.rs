@@ -550,21 +550,21 @@ impl CostMapEngine {
         g.origin_x += dx as f64 * g.resolution;
         g.origin_y += dy as f64 * g.resolution;
         let exposed = exposed_strips(w, h, dx, dy);
-        // Hazard cells about to leave: the cost they spread over kept cells goes with them.
-        let leaving_sources =
-            hazard_sources(self.hazard.level(), w, &exposed_strips(w, h, -dx, -dy));
+        // The cells a move takes out are those the opposite move would expose. Hazard cells
+        // among them take the cost they spread over kept cells with them.
+        let leaving = exposed_strips(w, h, -dx, -dy);
+        let leaving_sources = hazard_sources(self.hazard.level(), w, &leaving);
         // The layers move as two groups of about the same size, the evidence with the
         // hazard and fused costs on a scoped helper thread and the other derived costs on
         // this one: the move is memory-bound. The hazard state moves only over its span.
         let (memory, hazard, obstacle) = (&mut self.memory, &mut self.hazard, &mut self.obstacle);
         let (hazard_cost, fused) = (&mut self.hazard_cost, &mut self.fused);
-        let exposed_ref = &exposed;
+        let (exposed_ref, leaving) = (&exposed, &leaving);
         std::thread::scope(|scope| {
             scope.spawn(move || {
                 shift_grid(hazard_cost, w, h, dx, dy, 0.0);
                 shift_grid(fused, w, h, dx, dy, 0.0);
-                // The cells a move takes out are those the opposite move would expose.
-                memory.keep_leaving(hazard, w, &exposed_strips(w, h, -dx, -dy), (dx, dy));
+                memory.keep_leaving(hazard, w, leaving, (dx, dy));
                 let o = obstacle;
                 shift_grid(&mut o.log_odds, w, h, dx, dy, 0.0);
                 shift_grid(&mut o.observed, w, h, dx, dy, false);
@@ -756,7 +756,7 @@ fn moved_expanded(
         clip(rect.x1 as i64 - dx + r, w),
         clip(rect.y1 as i64 - dy + r, h),
     );
-    if moved.x0 >= moved.x1 || moved.y0 >= moved.y1 { CellRect::default() } else { moved }
+    if moved.is_empty() { CellRect::default() } else { moved }
 }
 
 /// The cells within `r` of the strips a shift by `(dx, dy)` exposes, the strips included.

@@ -165,22 +165,22 @@ impl DStarLite {
         let geometry = *self.graph.geometry();
         let (w, h) = (geometry.width, geometry.height);
         let inside = |x: i64, y: i64| x >= 0 && y >= 0 && x < w as i64 && y < h as i64;
-        self.graph.translate(dx, dy);
-        self.queue.remap(|i| {
+        // A cell's index after the shift, `None` when it leaves the window.
+        let moved = |i: usize| {
             let (x, y) = (i % w, i / w);
             let (nx, ny) = (x as i64 - dx, y as i64 - dy);
             inside(nx, ny).then(|| ny as usize * w + nx as usize)
-        });
+        };
+        self.graph.translate(dx, dy);
+        self.queue.remap(moved);
         self.goal = goal;
         // Kept cells all move by the same index offset, so the route stays sorted.
-        self.route.retain_mut(|c| {
-            let (x, y) = (*c as usize % w, *c as usize / w);
-            let (nx, ny) = (x as i64 - dx, y as i64 - dy);
-            let kept = inside(nx, ny);
-            if kept {
-                *c = (ny as usize * w + nx as usize) as u32;
+        self.route.retain_mut(|c| match moved(*c as usize) {
+            Some(n) => {
+                *c = n as u32;
+                true
             }
-            kept
+            None => false,
         });
 
         // The start keeps its place in the world; when that is outside the window it is

@@ -230,7 +230,7 @@ impl StageFigures {
             p50: percentile(v, 50),
             p90: percentile(v, 90),
             p99: percentile(v, 99),
-            max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            max: percentile(v, 100),
         }
     }
 }
