@@ -1,6 +1,7 @@
-//! The core across rolling-window recentres: the frame that moves the map's window drives on
-//! the last path and leaves the planner's shift to the next frame, which then plans exactly
-//! what a planner started from scratch on the moved window plans.
+//! The core across rolling-window recentres: the frame that moves the map's window and the
+//! next one, which shifts the planner's search, drive on the last path; the frame after
+//! plans exactly what a planner started from scratch on the moved window plans (or, when
+//! its expansion budget runs out, drives on the last path until a later frame does).
 
 use lac_edge::core::{Counter, EdgeCore, PlanState};
 use lac_edge::map::{CostMapEngine, GridGeometry};
@@ -37,7 +38,7 @@ fn from_scratch(
 }
 
 #[test]
-fn a_recentre_frame_drives_on_the_last_path_and_the_next_plans_as_from_scratch() {
+fn a_recentre_spreads_over_two_frames_on_the_last_path_and_the_next_plans_as_from_scratch() {
     let config = node_support::rolling_window_config(SIZE, 0.6, (64, 10));
     let planner_config = config.planner;
     let start = (0.0, 0.0);
@@ -51,7 +52,9 @@ fn a_recentre_frame_drives_on_the_last_path_and_the_next_plans_as_from_scratch()
     let mut previous: Option<(f64, Vec<(f64, f64)>)> = None;
     let mut origin = (geometry.origin_x, geometry.origin_y);
     let (mut recentres, mut checked_after) = (0, 0);
-    let mut after_recentre = false;
+    // Frames since the window last moved; `None` before it first does.
+    let mut since_move: Option<u32> = None;
+    let mut check_pending = false;
     for seq in 0..50u64 {
         let t = seq as f64 * 0.1;
         // The robot drives straight at 0.05 m per frame, past the recentre distance.
@@ -59,6 +62,7 @@ fn a_recentre_frame_drives_on_the_last_path_and_the_next_plans_as_from_scratch()
         let mut frame = node_support::frame_with_labels("go1", seq, t, None);
         frame.header.base_in_world = Pose3::from_xyz_yaw(pose.0, pose.1, 0.0, 0.0);
         let deferred_before = core.counter(Counter::PlanDeferred);
+        let incomplete_before = core.counter(Counter::PlanIncomplete);
         let out = core.on_frame(&frame, t).unwrap();
         let PlanState::Following { cost, path } = out.plan else {
             panic!("frame {seq}: no plan: {:?}", out.plan);
@@ -67,23 +71,31 @@ fn a_recentre_frame_drives_on_the_last_path_and_the_next_plans_as_from_scratch()
         let moved = (g.origin_x, g.origin_y) != origin;
         origin = (g.origin_x, g.origin_y);
         let deferred = core.counter(Counter::PlanDeferred) - deferred_before;
-        if moved {
-            recentres += 1;
-            assert_eq!(deferred, 1, "frame {seq}: the window moved; the plan step must wait");
-            let (last_cost, last_path) = previous.clone().expect("a plan before the recentre");
-            assert_eq!((cost, &path), (last_cost, &last_path), "frame {seq}: not the last path");
+        let incomplete = core.counter(Counter::PlanIncomplete) - incomplete_before;
+        since_move = if moved { Some(0) } else { since_move.map(|n| n + 1) };
+        let last = || previous.clone().expect("a plan before the recentre");
+        if since_move.is_some_and(|n| n <= 1) {
+            // The window moved in this frame (0) or the last one (1, the planner's shift).
+            recentres += usize::from(moved);
+            check_pending = true;
+            assert_eq!(deferred, 1, "frame {seq}: {since_move:?} after a move; the plan waits");
+            assert_eq!((cost, &path), (last().0, &last().1), "frame {seq}: not the last path");
+        } else if incomplete == 1 {
+            assert_eq!((cost, &path), (last().0, &last().1), "frame {seq}: not the last path");
         } else {
-            assert_eq!(deferred, 0, "frame {seq}: only a recentre frame defers");
+            assert_eq!((deferred, incomplete), (0, 0), "frame {seq}: a plan step that waited");
             let expected = from_scratch(&core, planner_config, pose, goal);
             assert!(
                 (cost - expected).abs() <= 1e-9 * expected,
                 "frame {seq}: planned {cost}, from scratch {expected}"
             );
-            checked_after += usize::from(after_recentre);
+            checked_after += usize::from(std::mem::take(&mut check_pending));
         }
-        after_recentre = moved;
         previous = Some((cost, path));
     }
     assert!(recentres >= 2, "the drive recentred {recentres} times");
-    assert_eq!(checked_after, recentres, "every recentre was followed by a checked frame");
+    // Each recentre is followed by a checked frame, but one too close to the drive's end.
+    let pending = usize::from(check_pending);
+    assert_eq!(checked_after + pending, recentres, "a recentre without a checked frame after");
+    assert!(checked_after >= 2, "{checked_after} recentres were checked");
 }

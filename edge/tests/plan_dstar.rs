@@ -394,6 +394,10 @@ fn run_scenario(s: &Scenario) {
         }
         if *check {
             path = check_against_reference(&mut planner, &reference);
+        } else if s.config.max_expansions.is_some() {
+            // One budgeted step, which the next changes interrupt: the search they resume
+            // must still end exact.
+            planner.compute();
         }
     }
     check_against_reference(&mut planner, &reference);

@@ -30,13 +30,20 @@ pub struct EdgeConfig {
     pub seed: u64,
 }
 
+/// The planner's expansion budget per frame in the default configuration: about 3 ms of a
+/// search from scratch on `lac-bench plan`'s machine (repairs cost more per expansion).
+pub const FRAME_EXPANSIONS: usize = 12_000;
+
 impl Default for EdgeConfig {
     fn default() -> Self {
         Self {
             robot_id: "go1".into(),
             map: MapConfig::default(),
             // Bound one frame's search; an unfinished search resumes on the next frame.
-            planner: PlannerConfig { max_expansions: Some(40_000), ..PlannerConfig::default() },
+            planner: PlannerConfig {
+                max_expansions: Some(FRAME_EXPANSIONS),
+                ..PlannerConfig::default()
+            },
             controller: MppiConfig::default(),
             keyframe: KeyframeConfig::default(),
             cloud: CloudConfig::default(),

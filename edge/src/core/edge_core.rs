@@ -30,6 +30,8 @@ use crate::plan::{DStarLite, PlanOutcome, nearest_cell_below};
 
 /// How far (cells) a start or goal in an impassable cell is moved to a passable one.
 const SNAP_RADIUS_CELLS: usize = 20;
+/// Plan steps deferred in a row at most: a recentre's map frame and planner frame.
+const MAX_PLAN_DEFERRED_IN_ROW: u8 = 2;
 
 /// Why the core rejected an input.
 #[derive(Debug, thiserror::Error)]
@@ -66,6 +68,9 @@ pub enum PlanState {
     NoGoal,
     Reached,
     NoPath,
+    /// The first search is under way (it ran out of the frame's expansion budget and
+    /// resumes next frame) and there is no earlier path to follow: the robot holds.
+    Planning,
     Following {
         cost: f64,
         /// Path in world coordinates, robot first.
@@ -104,8 +109,8 @@ pub struct EdgeCore {
     cloud_link: CloudLink,
     last_replan_at: Option<f64>,
     last_plan: Option<(f64, Vec<(f64, f64)>)>,
-    /// The last frame moved the window and left the planner's shift to this one.
-    plan_deferred: bool,
+    /// Plan steps deferred in a row up to the last frame (see [`EdgeCore::plan`]).
+    plan_deferred_in_row: u8,
     last_cmd: VelocityCommand,
     frames: u64,
     frame_rate: RateMeter,
@@ -159,7 +164,7 @@ impl EdgeCore {
             cloud_link: CloudLink::Unknown,
             last_replan_at: None,
             last_plan: None,
-            plan_deferred: false,
+            plan_deferred_in_row: 0,
             last_cmd: VelocityCommand::stop(0.0),
             frames: 0,
             frame_rate: RateMeter::new(2.0),
@@ -458,21 +463,34 @@ impl EdgeCore {
         Ok(FrameOutput { cmd, costmap, keyframe, plan, masks })
     }
 
-    /// The plan step. A frame that moved the map's window (`window_moved`) leaves the
-    /// planner's own shift to the next frame, so the two never share one: it drives on the
-    /// last path, whose world coordinates hold on the moved map, and the next frame shifts
-    /// and replans on everything that changed in between.
+    /// The last plan again, as a deferred plan step (`in_row` deferred before this one),
+    /// or `None` when there is none.
+    fn follow_last_plan(&mut self, in_row: u8) -> Option<PlanState> {
+        let (cost, path) = self.last_plan.clone()?;
+        self.plan_deferred_in_row = in_row + 1;
+        self.counters.bump(Counter::PlanDeferred);
+        Some(PlanState::Following { cost, path })
+    }
+
+    /// The plan step. A window recentre is spread over three frames, each driving on the
+    /// last path until the third (its world coordinates hold on the moved map): the frame
+    /// that moved the map's window (`window_moved`), the next one, which shifts the
+    /// planner's search by the same offset, and the one after, which repairs the search
+    /// on everything that changed meanwhile. At most [`MAX_PLAN_DEFERRED_IN_ROW`] plan
+    /// steps in a row are deferred.
     fn plan(&mut self, pose: Pose2, now: f64, window_moved: bool) -> PlanState {
         let Some(goal) = self.goal else { return PlanState::NoGoal };
         if (goal.x - pose.x).hypot(goal.y - pose.y) <= self.config.goal_tolerance_m {
             return PlanState::Reached;
         }
-        let defer = window_moved && !self.plan_deferred && self.planner.is_some();
-        self.plan_deferred = false;
-        if defer && let Some((cost, path)) = self.last_plan.clone() {
-            self.plan_deferred = true;
-            self.counters.bump(Counter::PlanDeferred);
-            return PlanState::Following { cost, path };
+        let in_row = std::mem::take(&mut self.plan_deferred_in_row);
+        let may_defer = in_row < MAX_PLAN_DEFERRED_IN_ROW;
+        if window_moved
+            && may_defer
+            && self.planner.is_some()
+            && let Some(last) = self.follow_last_plan(in_row)
+        {
+            return last;
         }
         let Some(map) = self.map.as_mut() else { return PlanState::NoPath };
         let geometry = *map.geometry();
@@ -516,6 +534,7 @@ impl EdgeCore {
             debug!(error = %e, "planner restarts after the window shift");
             self.planner = None;
         }
+        let shifted = recentered && self.planner.is_some();
         if self.planner.is_none() {
             match DStarLite::new(geometry, costs, start, goal_cell, self.config.planner) {
                 Ok(p) => self.planner = Some(p),
@@ -539,6 +558,13 @@ impl EdgeCore {
                 return PlanState::NoPath;
             }
         }
+        // The frame that shifted the planner leaves the repair to the next one.
+        if shifted
+            && may_defer
+            && let Some(last) = self.follow_last_plan(in_row)
+        {
+            return last;
+        }
         let Some(planner) = self.planner.as_mut() else { return PlanState::NoPath };
         let unfinished = matches!(planner.outcome(), None | Some(PlanOutcome::Incomplete { .. }));
         if due || unfinished {
@@ -556,10 +582,12 @@ impl EdgeCore {
             }
             // The search ran out of this frame's expansion budget and resumes next
             // frame; meanwhile the previous path (world coordinates) stays valid.
-            (Some(PlanOutcome::Incomplete { .. }), _) if self.last_plan.is_some() => {
+            (Some(PlanOutcome::Incomplete { .. }), _) => {
                 self.counters.bump(Counter::PlanIncomplete);
-                let (cost, path) = self.last_plan.clone().unwrap_or_default();
-                PlanState::Following { cost, path }
+                match self.last_plan.clone() {
+                    Some((cost, path)) => PlanState::Following { cost, path },
+                    None => PlanState::Planning,
+                }
             }
             _ => {
                 self.count(Counter::PlanNoPath);

@@ -84,8 +84,12 @@ pub struct DStarLite {
     /// Key modifier: sum of heuristic distances the start moved between cost changes.
     pub(super) km: f64,
     max_expansions: Option<usize>,
-    /// Outcome of the last finished `compute`; `None` once anything changed since.
+    /// Outcome of the last `compute` (`Incomplete` when it ran out of its budget); `None`
+    /// once anything changed since.
     pub(super) outcome: Option<PlanOutcome>,
+    /// The last `compute` ran out of its budget: the queue holds a search half done, which
+    /// the next one resumes (and never restarts, see [`DStarLite::compute`]).
+    resuming: bool,
     marks: Vec<u32>,
     epoch: u32,
     /// Cells whose cost rose since the last `compute` started, with their `min(g, rhs)`.
@@ -131,6 +135,7 @@ impl DStarLite {
             km: 0.0,
             max_expansions: config.max_expansions,
             outcome: None,
+            resuming: false,
             marks: vec![0; n],
             epoch: 0,
             rises: Vec::new(),
@@ -161,7 +166,8 @@ impl DStarLite {
         self.graph.cell_of(self.goal)
     }
 
-    /// Outcome of the last `compute`, or `None` when something changed since.
+    /// Outcome of the last `compute` (`Incomplete` when it ran out of its budget), or
+    /// `None` when something changed since.
     pub fn outcome(&self) -> Option<PlanOutcome> {
         self.outcome
     }
@@ -295,6 +301,11 @@ impl DStarLite {
     /// Runs (or resumes) the search until the start's cost is known or proven infinite.
     /// Terminates: without a budget each vertex is expanded at most twice per call.
     ///
+    /// With a budget, a call that runs out returns `Incomplete` and the next call resumes
+    /// the same search, whatever costs, start or window changed in between (D* Lite's
+    /// invariants hold after every expansion). A resumed search is never restarted by the
+    /// fresh-search rule: cost rises every call would otherwise restart it every call.
+    ///
     /// With bounded replans on, when costs have only risen since the last finished search
     /// (and no budget is set), the answer comes from a forward A* from the start whose heuristic is that search's
     /// distances to the goal (exact lower bounds after rises, see `goal_bounds`): it
@@ -313,7 +324,7 @@ impl DStarLite {
         // The search below changes g, which the goal bounds read: they hold again once it
         // finishes.
         self.bounds.invalidate();
-        if self.rise_near_goal() {
+        if !self.resuming && self.rise_near_goal() {
             tracing::debug!("cost rise near the goal: searching afresh");
             self.reset_search();
         }
@@ -321,9 +332,9 @@ impl DStarLite {
         self.sync_key_modifier();
         let budget = self.max_expansions.unwrap_or(usize::MAX);
         let (expanded, finished) = self.search(budget);
+        self.resuming = !finished;
         if !finished {
-            self.outcome = None;
-            return PlanOutcome::Incomplete { expanded };
+            return self.finish(PlanOutcome::Incomplete { expanded });
         }
         let cost = self.values[start].rhs;
         let outcome = if cost.is_finite() {
@@ -417,6 +428,7 @@ impl DStarLite {
         self.queue.clear();
         self.rises.clear();
         self.km = 0.0;
+        self.resuming = false;
         self.last_start = self.start;
         self.values[self.goal].rhs = 0.0;
         let key = Key(self.graph.heuristic(self.start, self.goal), 0.0);

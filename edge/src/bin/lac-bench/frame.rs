@@ -2,14 +2,16 @@
 //! map update, plan step, control step) on an 800x800 map while the robot walks towards
 //! three hazards; prints median, p99 and max milliseconds of the whole call and p50, p90, p99
 //! and max of each stage the core records (`segment`, `map`, `recentre`, `plan`,
-//! `control`, `total`). With `--record FILE` it runs the same frames twice at 10 Hz,
-//! without and with an MCAP recording, and prints both (see `frame_record`).
+//! `control`, `total`), and how many plan steps drove on the last path (deferred around a
+//! window recentre, or out of the search's expansion budget). With `--record FILE` it runs
+//! the same frames twice at 10 Hz, without and with an MCAP recording, and prints both
+//! (see `frame_record`).
 
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
-use lac_edge::core::{EdgeConfig, EdgeCore};
+use lac_edge::core::{Counter, EdgeConfig, EdgeCore};
 use lac_edge::monotonic::MonotonicClock;
 use lac_edge::perceive::LabelImageSegmenter;
 use lac_edge::record::{RecordHook, RecorderConfig};
@@ -38,6 +40,10 @@ pub struct Pass {
     pub record: Option<lac_edge::record::RecordSummary>,
     /// Milliseconds of each timed frame spent handing data to the recorder.
     pub handoff: Vec<f64>,
+    /// Timed frames whose plan step drove on the last path: deferred around a window
+    /// recentre, and out of the search's expansion budget.
+    pub plan_deferred: u64,
+    pub plan_incomplete: u64,
 }
 
 /// Runs `frames` timed frames after a warm-up, one every `1 / pace_hz` seconds when
@@ -76,6 +82,10 @@ pub fn timed_pass(
     let mut handoff = Vec::with_capacity(frames);
     let mut recenters_or_spikes = 0usize;
     let mut stages: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    let waits = |core: &EdgeCore| {
+        (core.counter(Counter::PlanDeferred), core.counter(Counter::PlanIncomplete))
+    };
+    let mut waits_at_start = (0, 0);
     // The first frames place the map and make the initial D* Lite plan: warm-up, not timed.
     let warmup = 5;
     let started = Instant::now();
@@ -128,6 +138,7 @@ pub fn timed_pass(
         let handoff_ms = after.elapsed().as_secs_f64() * 1e3;
         let ms = t.elapsed().as_secs_f64() * 1e3;
         if f < warmup {
+            waits_at_start = waits(&core);
             continue;
         }
         times.push(ms);
@@ -148,7 +159,10 @@ pub fn timed_pass(
         }
     }
     let record = rec.finish(&core, 0.1 * (frames + warmup) as f64)?;
+    let (deferred, incomplete) = waits(&core);
     Ok(Pass {
+        plan_deferred: deferred - waits_at_start.0,
+        plan_incomplete: incomplete - waits_at_start.1,
         times,
         stages,
         spikes: recenters_or_spikes,
@@ -161,8 +175,15 @@ pub fn timed_pass(
 pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
     anyhow::ensure!(frames > 0, "--frames must be at least 1");
     let (w, h) = (640u32, 480u32);
-    let Pass { mut times, mut stages, spikes: recenters_or_spikes, hazard_cells, .. } =
-        timed_pass(frames, None, None)?;
+    let Pass {
+        mut times,
+        mut stages,
+        spikes: recenters_or_spikes,
+        hazard_cells,
+        plan_deferred,
+        plan_incomplete,
+        ..
+    } = timed_pass(frames, None, None)?;
     let median = percentile(&mut times, 50);
     let p99 = percentile(&mut times, 99);
     let max = percentile(&mut times, 100);
@@ -190,12 +211,17 @@ pub fn run(json_out: bool, frames: usize) -> anyhow::Result<()> {
         "stage_ms": stage_percentiles,
         "frames_over_33ms": recenters_or_spikes,
         "hazard_cells": hazard_cells,
+        "plan_deferred_frames": plan_deferred,
+        "plan_incomplete_frames": plan_incomplete,
     });
     if json_out {
         println!("{row}");
     } else {
         println!(
             "edge core per 640x480 frame: median {median:.2} ms, p99 {p99:.2} ms, max {max:.2} ms over {frames} frames"
+        );
+        println!(
+            "  plan steps on the last path: {plan_deferred} deferred (window recentre), {plan_incomplete} out of expansion budget"
         );
         for (stage, f) in &stage_figures {
             println!(
