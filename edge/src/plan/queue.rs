@@ -24,12 +24,17 @@ struct Entry {
 }
 
 impl Entry {
-    /// The heap order: the key, then the vertex index. Evaluated without branches (`&`,
-    /// `|` on the comparisons): heap siblings compare unpredictably.
+    /// The heap order: the key, then the vertex index. The only branch is on a tie of the
+    /// first parts, which is rare and so predicted; which way siblings compare (often
+    /// unpredictable) is a flag from the same comparison, not a branch.
     #[inline(always)]
     fn before(&self, other: &Entry) -> bool {
         let (a, b) = (&self.key, &other.key);
-        (a.0 < b.0) | ((a.0 == b.0) & ((a.1 < b.1) | ((a.1 == b.1) & (self.vertex < other.vertex))))
+        if a.0 != b.0 {
+            a.0 < b.0
+        } else {
+            (a.1 < b.1) | ((a.1 == b.1) & (self.vertex < other.vertex))
+        }
     }
 }
 
