@@ -73,15 +73,18 @@ fn a_recentre_spreads_over_two_frames_on_the_last_path_and_the_next_plans_as_fro
         let deferred = core.counter(Counter::PlanDeferred) - deferred_before;
         let incomplete = core.counter(Counter::PlanIncomplete) - incomplete_before;
         since_move = if moved { Some(0) } else { since_move.map(|n| n + 1) };
-        let last = || previous.clone().expect("a plan before the recentre");
+        let assert_last_plan = || {
+            let (last_cost, last_path) = previous.as_ref().expect("a plan before this frame");
+            assert_eq!((cost, &path), (*last_cost, last_path), "frame {seq}: not the last path");
+        };
         if since_move.is_some_and(|n| n <= 1) {
             // The window moved in this frame (0) or the last one (1, the planner's shift).
             recentres += usize::from(moved);
             check_pending = true;
             assert_eq!(deferred, 1, "frame {seq}: {since_move:?} after a move; the plan waits");
-            assert_eq!((cost, &path), (last().0, &last().1), "frame {seq}: not the last path");
+            assert_last_plan();
         } else if incomplete == 1 {
-            assert_eq!((cost, &path), (last().0, &last().1), "frame {seq}: not the last path");
+            assert_last_plan();
         } else {
             assert_eq!((deferred, incomplete), (0, 0), "frame {seq}: a plan step that waited");
             let expected = from_scratch(&core, planner_config, pose, goal);
