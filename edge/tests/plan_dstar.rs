@@ -950,3 +950,47 @@ fn a_bounded_replan_after_a_rise_expands_fewer_cells_than_a_fresh_search() {
         check_against_reference(&mut p, &reference);
     }
 }
+
+#[test]
+fn repairs_of_rises_on_the_route_are_exact_whatever_budget_interrupts_them() {
+    let (g, costs) = rooms();
+    let (start, goal) = ((100, 100), (15, 10));
+    let mut interrupted = 0;
+    for budget in [None, Some(1), Some(4), Some(25), Some(150), Some(900)] {
+        let config = PlannerConfig { max_expansions: budget, ..PlannerConfig::default() };
+        for fraction in [0.15, 0.5, 0.85] {
+            let mut planner = DStarLite::new(g, &costs, start, goal, config).unwrap();
+            planner.set_fresh_fraction(0.0);
+            let mut reference = Reference::new(120, 120, 0.05, &costs, &config);
+            let path = check_against_reference(&mut planner, &reference).expect("a route");
+            // A 5x5 patch of raised (passable) cost on the route, its centre impassable, so
+            // the cells behind it lose their support and find a dearer one.
+            let (cx, cy) = path[((path.len() - 1) as f64 * fraction) as usize];
+            let mut changes = Vec::new();
+            for y in cy.saturating_sub(2)..(cy + 3).min(120) {
+                for x in cx.saturating_sub(2)..(cx + 3).min(120) {
+                    let i = y * 120 + x;
+                    let value = if (x, y) == (cx, cy) { 1.0 } else { reference.costs[i].max(0.7) };
+                    changes.push((i, value));
+                    reference.costs[i] = value;
+                }
+            }
+            planner.update_costs(&changes).unwrap();
+            if let PlanOutcome::Incomplete { .. } = planner.compute() {
+                interrupted += 1;
+            }
+            check_against_reference(&mut planner, &reference);
+            // The cells around the patch, which the repair raised and lowered again, must
+            // hold exact distances too: starts moved among them plan exactly.
+            for y in (cy.saturating_sub(8)..(cy + 9).min(120)).step_by(2) {
+                for x in (cx.saturating_sub(8)..(cx + 9).min(120)).step_by(2) {
+                    if reference.costs[y * 120 + x] < 1.0 {
+                        planner.move_start((x, y)).unwrap();
+                        check_against_reference(&mut planner, &reference);
+                    }
+                }
+            }
+        }
+    }
+    assert!(interrupted >= 9, "the small budgets interrupt the repairs ({interrupted})");
+}

@@ -2,9 +2,11 @@
 //! the goal that keeps `g`/`rhs` values between calls, so edge-cost changes and start moves
 //! (through the key modifier `k_m`) are repaired locally instead of replanned from scratch.
 //!
-//! The search is rooted at the goal, so a cost rise on the route at a cell whose distance
-//! to the goal is a small fraction of the start's invalidates most of the tree: every cell
-//! behind it is raised and expanded twice. When a raised cell on the last route, within the
+//! Cost rises are repaired in bulk first (`raise`): the cells that relied on a risen cost
+//! are raised by a walk down the search tree, then lowered again by the main loop. The
+//! search is rooted at the goal, so a rise on the route at a cell whose distance to the
+//! goal is a small fraction of the start's invalidates most of the tree: every cell behind
+//! it is raised and lowered again. When a raised cell on the last route, within the
 //! repair's reach (its key below the start's), lies below [`DEFAULT_FRESH_FRACTION`] of the
 //! start's distance, `compute` searches afresh in place (same allocations) instead;
 //! `lac-bench plan` measures both sides of that rule. Rises off the route are repaired:
@@ -29,8 +31,8 @@ const INF: f64 = f64::INFINITY;
 
 /// Searches afresh when a cost rise lies closer to the goal than this fraction of the
 /// start's distance to it. Measured on `lac-bench plan` (800x800, blobs on the route):
-/// a rise at half the route costs the repair about a fifth less than a fresh search, one
-/// at a tenth of it (near the goal) more than twice as much; this lies between.
+/// a rise at half the route costs the repair about half as much as a fresh search, one
+/// at a tenth of it (near the goal) 1.2–1.4 times as much; this lies between.
 pub const DEFAULT_FRESH_FRACTION: f64 = 0.3;
 
 /// Result of one [`DStarLite::compute`] call. `expanded` counts vertex expansions in that call.
@@ -94,6 +96,9 @@ pub struct DStarLite {
     epoch: u32,
     /// Cells whose cost rose since the last `compute` started, with their `min(g, rhs)`.
     pub(super) rises: Vec<(u32, f64)>,
+    /// Cells the cost changes since the last `compute` left underconsistent: where the
+    /// bulk raise (`raise`) starts.
+    pub(super) raised: Vec<u32>,
     /// The cells of the last route found, sorted; empty before the first one.
     pub(super) route: Vec<u32>,
     fresh_fraction: f64,
@@ -139,6 +144,7 @@ impl DStarLite {
             marks: vec![0; n],
             epoch: 0,
             rises: Vec::new(),
+            raised: Vec::new(),
             route: Vec::new(),
             fresh_fraction: DEFAULT_FRESH_FRACTION,
             bounded_replans: false,
@@ -331,7 +337,9 @@ impl DStarLite {
         self.rises.clear();
         self.sync_key_modifier();
         let budget = self.max_expansions.unwrap_or(usize::MAX);
-        let (expanded, finished) = self.search(budget);
+        let raised = self.raise_in_bulk(budget);
+        let (expanded, finished) = self.search(budget - raised);
+        let expanded = expanded + raised;
         self.resuming = !finished;
         if !finished {
             return self.finish(PlanOutcome::Incomplete { expanded });
@@ -427,6 +435,7 @@ impl DStarLite {
         self.values.fill(Values::UNREACHED);
         self.queue.clear();
         self.rises.clear();
+        self.raised.clear();
         self.km = 0.0;
         self.resuming = false;
         self.last_start = self.start;
@@ -522,6 +531,9 @@ impl DStarLite {
             }
             if touched {
                 self.update_vertex(u);
+                if self.values[u].g < self.values[u].rhs {
+                    self.raised.push(u as u32);
+                }
             }
         }
         self.outcome = None;

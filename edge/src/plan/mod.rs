@@ -12,6 +12,7 @@ mod graph;
 mod grid_file;
 mod path;
 mod queue;
+mod raise;
 mod search;
 mod shift;
 mod snap;

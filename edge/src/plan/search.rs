@@ -71,6 +71,12 @@ impl DStarLite {
         (expanded, true)
     }
 
+    /// The key of cell `s`.
+    pub(super) fn key(&self, s: usize) -> Key {
+        let (x, y) = self.graph.cell_of(s);
+        self.key_at(s, x, y)
+    }
+
     /// The key of cell `s` at `(x, y)`.
     #[inline(always)]
     fn key_at(&self, s: usize, x: usize, y: usize) -> Key {

@@ -175,13 +175,17 @@ impl DStarLite {
         self.queue.remap(moved);
         self.goal = goal;
         // Kept cells all move by the same index offset, so the route stays sorted.
-        self.route.retain_mut(|c| match moved(*c as usize) {
-            Some(n) => {
-                *c = n as u32;
-                true
-            }
-            None => false,
-        });
+        let move_cells = |cells: &mut Vec<u32>| {
+            cells.retain_mut(|c| match moved(*c as usize) {
+                Some(n) => {
+                    *c = n as u32;
+                    true
+                }
+                None => false,
+            })
+        };
+        move_cells(&mut self.route);
+        move_cells(&mut self.raised);
 
         // The start keeps its place in the world; when that is outside the window it is
         // clamped, and k_m grows by the heuristic step so queued keys stay lower bounds.

@@ -1,0 +1,115 @@
+//! Cost rises repaired in bulk before the D* Lite main loop: every cell whose estimate
+//! relied on a risen cost and whose key lies below the start's is raised (`g = inf`) by a
+//! walk down the search tree instead of through the queue, and then queued once with its
+//! new `rhs`. The main loop would raise those same cells one by one (each popped twice:
+//! once to raise it, once to lower it again); the walk leaves it one pop each.
+
+use super::dstar_lite::DStarLite;
+use super::graph::{NEIGHBOUR_OFFSETS, NO_CELL};
+use super::queue::Key;
+
+const INF: f64 = f64::INFINITY;
+
+impl DStarLite {
+    /// Raises, in bulk, the underconsistent cells queued by cost rises since the last
+    /// search whose keys lie below the start's, and every cell below that bound that
+    /// relied on a raised one; at most `budget` cells. Returns the cells raised.
+    ///
+    /// Every step is one the main loop takes on an underconsistent cell (`g = inf`, the
+    /// cells that relied on it recompute `rhs`, each is queued or dequeued), so once the
+    /// walk ends D* Lite's invariants hold; only the order differs, which the main loop's
+    /// result does not depend on. Cells at or above the bound stay queued for the main loop.
+    pub(super) fn raise_in_bulk(&mut self, budget: usize) -> usize {
+        let mut pending = std::mem::take(&mut self.raised);
+        if pending.is_empty() {
+            return 0;
+        }
+        let s = self.values[self.start];
+        let m = s.min();
+        let bound = if m.is_finite() { Key(m + self.km, m) } else { Key::INFINITE };
+        let goal = self.goal;
+        let mut raised = Vec::new();
+        while let Some(u) = pending.pop() {
+            let u = u as usize;
+            if raised.len() >= budget {
+                // Out of budget: what is left goes to the queue with its true `rhs`, for
+                // the main loop to raise in order.
+                pending.push(u as u32);
+                for &v in &pending {
+                    self.settle_rhs(v as usize);
+                }
+                break;
+            }
+            let vu = self.values[u];
+            let underconsistent = vu.g < vu.rhs;
+            if !underconsistent || !self.key(u).less_than(&bound) {
+                continue;
+            }
+            let g_old = vu.g;
+            self.values[u].g = INF;
+            raised.push(u);
+            for (v, c) in self.graph.edges(u) {
+                if v == NO_CELL || !c.is_finite() || v as usize == goal {
+                    continue;
+                }
+                let v = v as usize;
+                let vv = self.values[v];
+                if vv.rhs != c + g_old {
+                    continue;
+                }
+                if vv.g == vv.rhs && self.key(v).less_than(&bound) && !self.has_support(v, vv.rhs) {
+                    // A consistent cell that lost its only support: it is raised in turn,
+                    // and its `rhs` (infinite until then) is found once the walk is done.
+                    self.values[v].rhs = INF;
+                    pending.push(v as u32);
+                } else {
+                    self.values[v].rhs = self.best_rhs(v);
+                    let vv = self.values[v];
+                    if vv.g < vv.rhs && self.key(v).less_than(&bound) {
+                        pending.push(v as u32);
+                    } else {
+                        self.update_vertex(v);
+                    }
+                }
+            }
+        }
+        for &u in &raised {
+            if u != goal {
+                // Inside the raised region every neighbour is unreached or raised: only
+                // cells at its edge have a finite `rhs`.
+                self.values[u].rhs =
+                    if self.has_reached_neighbour(u) { self.best_rhs(u) } else { INF };
+            }
+            self.update_vertex(u);
+        }
+        raised.len()
+    }
+
+    /// Sets `rhs` of `u` from its successors and queues or dequeues it.
+    fn settle_rhs(&mut self, u: usize) {
+        if u != self.goal {
+            self.values[u].rhs = self.best_rhs(u);
+        }
+        self.update_vertex(u);
+    }
+
+    /// Whether some successor of `u` gives it exactly `rhs`.
+    fn has_support(&self, u: usize, rhs: f64) -> bool {
+        self.graph
+            .edges(u)
+            .into_iter()
+            .any(|(v, c)| c.is_finite() && c + self.values[v as usize].g == rhs)
+    }
+
+    /// Whether a neighbour of `u` has a finite `g` (read without computing edge costs).
+    fn has_reached_neighbour(&self, u: usize) -> bool {
+        let geometry = self.graph.geometry();
+        let (x, y) = self.graph.cell_of(u);
+        NEIGHBOUR_OFFSETS.iter().any(|&(dx, dy)| {
+            let (nx, ny) = (x.wrapping_add_signed(dx), y.wrapping_add_signed(dy));
+            nx < geometry.width
+                && ny < geometry.height
+                && self.values[ny * geometry.width + nx].g.is_finite()
+        })
+    }
+}
