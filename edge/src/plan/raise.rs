@@ -5,7 +5,7 @@
 //! once to raise it, once to lower it again); the walk leaves it one pop each.
 
 use super::dstar_lite::DStarLite;
-use super::graph::{NEIGHBOUR_OFFSETS, NO_CELL};
+use super::graph::NEIGHBOUR_OFFSETS;
 use super::queue::Key;
 
 const INF: f64 = f64::INFINITY;
@@ -40,16 +40,19 @@ impl DStarLite {
                 }
                 break;
             }
+            let (x, y) = self.graph.cell_of(u);
             let vu = self.values[u];
             let underconsistent = vu.g < vu.rhs;
-            if !underconsistent || !self.key(u).less_than(&bound) {
+            if !underconsistent || !self.key_at(u, x, y).less_than(&bound) {
                 continue;
             }
             let g_old = vu.g;
             self.values[u].g = INF;
             raised.push(u);
-            for (v, c) in self.graph.edges(u) {
-                if v == NO_CELL || !c.is_finite() || v as usize == goal {
+            let edges = self.graph.edges_at(u, x, y);
+            for (&(v, c), &(dx, dy)) in edges.iter().zip(&NEIGHBOUR_OFFSETS) {
+                // A finite cost implies a neighbour inside the grid.
+                if !c.is_finite() || v as usize == goal {
                     continue;
                 }
                 let v = v as usize;
@@ -57,30 +60,33 @@ impl DStarLite {
                 if vv.rhs != c + g_old {
                     continue;
                 }
-                if vv.g == vv.rhs && self.key(v).less_than(&bound) && !self.has_support(v, vv.rhs) {
+                let (vx, vy) = (x.wrapping_add_signed(dx), y.wrapping_add_signed(dy));
+                let below = self.key_at(v, vx, vy).less_than(&bound);
+                if vv.g == vv.rhs && below && !self.has_support_at(v, vx, vy, vv.rhs) {
                     // A consistent cell that lost its only support: it is raised in turn,
                     // and its `rhs` (infinite until then) is found once the walk is done.
                     self.values[v].rhs = INF;
                     pending.push(v as u32);
                 } else {
-                    self.values[v].rhs = self.best_rhs(v);
+                    self.values[v].rhs = self.best_rhs_at(v, vx, vy);
                     let vv = self.values[v];
-                    if vv.g < vv.rhs && self.key(v).less_than(&bound) {
+                    if vv.g < vv.rhs && self.key_at(v, vx, vy).less_than(&bound) {
                         pending.push(v as u32);
                     } else {
-                        self.update_vertex(v);
+                        self.update_vertex_at(v, vx, vy);
                     }
                 }
             }
         }
         for &u in &raised {
+            let (x, y) = self.graph.cell_of(u);
             if u != goal {
                 // Inside the raised region every neighbour is unreached or raised: only
                 // cells at its edge have a finite `rhs`.
                 self.values[u].rhs =
-                    if self.has_reached_neighbour(u) { self.best_rhs(u) } else { INF };
+                    if self.has_reached_neighbour(x, y) { self.best_rhs_at(u, x, y) } else { INF };
             }
-            self.update_vertex(u);
+            self.update_vertex_at(u, x, y);
         }
         raised.len()
     }
@@ -93,18 +99,18 @@ impl DStarLite {
         self.update_vertex(u);
     }
 
-    /// Whether some successor of `u` gives it exactly `rhs`.
-    fn has_support(&self, u: usize, rhs: f64) -> bool {
+    /// Whether some successor of `u` (at `(x, y)`) gives it exactly `rhs`.
+    fn has_support_at(&self, u: usize, x: usize, y: usize, rhs: f64) -> bool {
         self.graph
-            .edges(u)
+            .edges_at(u, x, y)
             .into_iter()
             .any(|(v, c)| c.is_finite() && c + self.values[v as usize].g == rhs)
     }
 
-    /// Whether a neighbour of `u` has a finite `g` (read without computing edge costs).
-    fn has_reached_neighbour(&self, u: usize) -> bool {
+    /// Whether a neighbour of the cell at `(x, y)` has a finite `g` (read without computing
+    /// edge costs).
+    fn has_reached_neighbour(&self, x: usize, y: usize) -> bool {
         let geometry = self.graph.geometry();
-        let (x, y) = self.graph.cell_of(u);
         NEIGHBOUR_OFFSETS.iter().any(|&(dx, dy)| {
             let (nx, ny) = (x.wrapping_add_signed(dx), y.wrapping_add_signed(dy));
             nx < geometry.width

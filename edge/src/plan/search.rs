@@ -71,15 +71,9 @@ impl DStarLite {
         (expanded, true)
     }
 
-    /// The key of cell `s`.
-    pub(super) fn key(&self, s: usize) -> Key {
-        let (x, y) = self.graph.cell_of(s);
-        self.key_at(s, x, y)
-    }
-
     /// The key of cell `s` at `(x, y)`.
     #[inline(always)]
-    fn key_at(&self, s: usize, x: usize, y: usize) -> Key {
+    pub(super) fn key_at(&self, s: usize, x: usize, y: usize) -> Key {
         let m = self.values[s].min();
         if m.is_finite() {
             let h = self.graph.octile(x.abs_diff(self.start_xy.0), y.abs_diff(self.start_xy.1));
@@ -91,7 +85,7 @@ impl DStarLite {
 
     /// Queues cell `u` (at `(x, y)`) with its key when it is inconsistent, else dequeues it.
     #[inline(always)]
-    fn update_vertex_at(&mut self, u: usize, x: usize, y: usize) {
+    pub(super) fn update_vertex_at(&mut self, u: usize, x: usize, y: usize) {
         let v = self.values[u];
         if v.g != v.rhs {
             let key = self.key_at(u, x, y);
@@ -109,7 +103,7 @@ impl DStarLite {
 
     /// `min over successors s' of c(u, s') + g(s')`, `u` at `(x, y)`.
     #[inline]
-    fn best_rhs_at(&self, u: usize, x: usize, y: usize) -> f64 {
+    pub(super) fn best_rhs_at(&self, u: usize, x: usize, y: usize) -> f64 {
         let mut best = INF;
         for (v, c) in self.graph.edges_at(u, x, y) {
             if c.is_finite() {
