@@ -70,6 +70,12 @@ impl KeyQueue {
         self.heap.len()
     }
 
+    /// Whether `vertex` is queued.
+    #[cfg(test)]
+    pub fn contains(&self, vertex: usize) -> bool {
+        self.slot[vertex] != ABSENT
+    }
+
     /// Inserts `vertex` with `key`, or changes its key when it is already queued.
     #[inline]
     pub fn push_or_update(&mut self, vertex: usize, key: Key) {

@@ -119,3 +119,69 @@ impl DStarLite {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use crate::map::GridGeometry;
+    use crate::plan::{DStarLite, PlannerConfig};
+
+    /// D* Lite's invariants (Koenig & Likhachev 2002): every `rhs` but the goal's is the
+    /// best one-step lookahead over the current `g`, and exactly the inconsistent cells are
+    /// queued.
+    fn check_invariants(p: &DStarLite) -> Result<(), TestCaseError> {
+        for u in 0..p.graph.len() {
+            let v = p.values[u];
+            if u != p.goal {
+                prop_assert_eq!(v.rhs, p.best_rhs(u), "rhs of cell {}", u);
+            }
+            prop_assert_eq!(p.queue.contains(u), v.g != v.rhs, "queue membership of {}", u);
+        }
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+        /// After a finished search and a batch of changes, the bulk raise leaves D* Lite's
+        /// invariants intact whatever budget stops it, and the search it hands over ends
+        /// with the cost a new planner finds.
+        #[test]
+        fn bulk_raise_keeps_the_invariants(
+            (w, h, costs, changes, budget) in (4usize..24, 4usize..24).prop_flat_map(|(w, h)| {
+                let cell = prop_oneof![6 => Just(0.0f32), 3 => 0.0f32..0.9, 1 => Just(1.0f32)];
+                (
+                    Just(w),
+                    Just(h),
+                    prop::collection::vec(cell.clone(), w * h),
+                    prop::collection::vec((0..w * h, cell), 1..30),
+                    0usize..60,
+                )
+            })
+        ) {
+            let geometry = GridGeometry::new(w, h, 0.05, 0.0, 0.0);
+            let config = PlannerConfig::default();
+            let (start, goal) = ((0, 0), (w - 1, h - 1));
+            let mut planner = DStarLite::new(geometry, &costs, start, goal, config).unwrap();
+            planner.set_fresh_fraction(0.0);
+            planner.compute();
+            planner.update_costs(&changes).unwrap();
+            check_invariants(&planner)?;
+            planner.raise_in_bulk(budget);
+            check_invariants(&planner)?;
+            let repaired = planner.compute();
+            check_invariants(&planner)?;
+            let mut after = costs.clone();
+            for &(i, v) in &changes {
+                after[i] = v;
+            }
+            let mut fresh = DStarLite::new(geometry, &after, start, goal, config).unwrap();
+            let expected = fresh.compute();
+            match (repaired.cost(), expected.cost()) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-9 * b.max(1.0), "{} vs {}", a, b),
+                (a, b) => prop_assert_eq!(a, b),
+            }
+        }
+    }
+}
