@@ -262,11 +262,16 @@ fn serves_frames_obeys_commands_and_reports_state() {
     assert_eq!(get_json(http, "/edge/status")["robot_id"], "go1");
     assert_eq!(request(http, "GET", "/edge/hazards").0, 404);
 
-    // Pause freezes simulated time and frames; resume lets them run.
+    // Pause freezes simulated time and frames; resume lets them run. The world step and the
+    // frame under way when the pause lands still finish (the status lags them by one loop
+    // iteration), but never past the simulated time the pause reply names.
     let (code, body) = request(http, "POST", "/pause");
     assert_eq!(code, 200, "{body}");
+    let reply: Value = serde_json::from_str(&body).expect("pause reply is JSON");
+    std::thread::sleep(Duration::from_millis(300));
     let paused = status(http);
     assert_eq!(paused["paused"], true);
+    assert!(f(&paused, &["sim_time_s"]) <= f(&reply, &["sim_time_s"]) + 1e-6, "{paused} {reply}");
     std::thread::sleep(Duration::from_millis(800));
     let still = status(http);
     assert_eq!(f(&still, &["sim_time_s"]), f(&paused, &["sim_time_s"]));

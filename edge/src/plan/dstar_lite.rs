@@ -30,10 +30,11 @@ use crate::map::{CellRect, GridGeometry};
 const INF: f64 = f64::INFINITY;
 
 /// Searches afresh when a cost rise lies closer to the goal than this fraction of the
-/// start's distance to it. Measured on `lac-bench plan` (800x800, blobs on the route):
-/// a rise at half the route costs the repair about half as much as a fresh search, one
-/// at a tenth of it (near the goal) 1.2–1.4 times as much; this lies between.
-pub const DEFAULT_FRESH_FRACTION: f64 = 0.3;
+/// start's distance to it. Measured on `lac-bench plan` (800x800, blobs on the route,
+/// repair against fresh search in place): a rise at half the route from the goal 14 against
+/// 25 ms, at 0.3 of it 16–17 against 27–28 ms, at 0.2 19 against 23 ms, at 0.1 27 against
+/// 22 ms; this lies between the last two.
+pub const DEFAULT_FRESH_FRACTION: f64 = 0.15;
 
 /// Result of one [`DStarLite::compute`] call. `expanded` counts vertex expansions in that call.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
