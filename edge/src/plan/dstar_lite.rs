@@ -98,7 +98,7 @@ pub struct DStarLite {
     /// Cells whose cost rose since the last `compute` started, with their `min(g, rhs)`.
     pub(super) rises: Vec<(u32, f64)>,
     /// Cells the cost changes since the last `compute` left underconsistent: where the
-    /// bulk raise (`raise`) starts.
+    /// bulk raise (`raise`) starts. At most as many entries as the grid has cells.
     pub(super) raised: Vec<u32>,
     /// The cells of the last route found, sorted; empty before the first one.
     pub(super) route: Vec<u32>,
@@ -532,7 +532,9 @@ impl DStarLite {
             }
             if touched {
                 self.update_vertex(u);
-                if self.values[u].g < self.values[u].rhs {
+                // Hints only (the cells are queued either way), so their number is capped
+                // when bounded replans answer many batches without a D* Lite search.
+                if self.values[u].g < self.values[u].rhs && self.raised.len() < self.values.len() {
                     self.raised.push(u as u32);
                 }
             }
