@@ -6,7 +6,6 @@
 
 use super::dstar_lite::DStarLite;
 use super::graph::NEIGHBOUR_OFFSETS;
-use super::queue::Key;
 
 const INF: f64 = f64::INFINITY;
 
@@ -24,9 +23,7 @@ impl DStarLite {
         if pending.is_empty() {
             return 0;
         }
-        let s = self.values[self.start];
-        let m = s.min();
-        let bound = if m.is_finite() { Key(m + self.km, m) } else { Key::INFINITE };
+        let bound = self.start_key();
         let goal = self.goal;
         let mut raised = Vec::new();
         while let Some(u) = pending.pop() {

@@ -16,9 +16,7 @@ impl DStarLite {
         let mut expanded = 0usize;
         while let Some((k_old, u)) = self.queue.top() {
             let s = self.values[start];
-            let m = s.min();
-            let start_key = if m.is_finite() { Key(m + self.km, m) } else { Key::INFINITE };
-            if !(k_old.less_than(&start_key) || s.rhs > s.g) {
+            if !(k_old.less_than(&self.start_key()) || s.rhs > s.g) {
                 break;
             }
             if expanded >= budget {
@@ -69,6 +67,12 @@ impl DStarLite {
             }
         }
         (expanded, true)
+    }
+
+    /// The start's key: the search goes on while some queued key lies below it.
+    #[inline(always)]
+    pub(super) fn start_key(&self) -> Key {
+        self.key_at(self.start, self.start_xy.0, self.start_xy.1)
     }
 
     /// The key of cell `s` at `(x, y)`.
