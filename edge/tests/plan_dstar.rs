@@ -816,13 +816,37 @@ fn a_rise_near_the_goal_searches_afresh_exactly_like_a_new_planner() {
     }
     let mut fresh = DStarLite::new(g, &costs, start, goal, config).unwrap();
     let expected = fresh.compute();
+    // Costs only rose since the last search, so the fresh search in place is guided by that
+    // search's frozen goal distances: the same cost for fewer expansions.
     let restarted = always.compute();
-    assert_eq!(restarted, expected, "a fresh search in place is the same search");
-    assert_eq!(always.path(), fresh.path());
+    assert_close(restarted.cost().unwrap(), expected.cost().unwrap(), "guided vs fresh");
+    assert!(
+        restarted.expanded() < expected.expanded(),
+        "guided {} vs new planner {} expansions",
+        restarted.expanded(),
+        expected.expanded()
+    );
     let repaired = never.compute();
     assert_close(repaired.cost().unwrap(), expected.cost().unwrap(), "repair vs fresh");
     let reference = Reference::new(120, 120, 0.05, &costs, &config);
     check_against_reference(&mut never, &reference);
+    check_against_reference(&mut always, &reference);
+
+    // A cost that falls ends the frozen distances' validity: after the blocked cell clears
+    // and the new route is blocked next to the goal, the fresh search in place is again the
+    // very search a new planner runs.
+    let path = always.path().unwrap();
+    let (nx, ny) = path[path.len() - 3];
+    assert_ne!((nx, ny), (bx, by));
+    let batch = [(by * 120 + bx, 0.0f32), (ny * 120 + nx, 1.0)];
+    for &(i, v) in &batch {
+        costs[i] = v;
+    }
+    always.update_costs(&batch).unwrap();
+    let mut fresh = DStarLite::new(g, &costs, start, goal, config).unwrap();
+    let expected = fresh.compute();
+    assert_eq!(always.compute(), expected, "an unguided fresh search in place is the same search");
+    assert_eq!(always.path(), fresh.path());
 }
 
 #[test]
@@ -857,14 +881,28 @@ fn a_rise_near_the_goal_off_the_route_is_repaired_not_searched_afresh() {
     check_against_reference(&mut always, &reference);
 }
 
+/// How [`run_rises`] answers the rises.
+#[derive(Clone, Copy)]
+enum Rises {
+    /// With the bounded replans (forward searches on the goal bounds).
+    Bounded,
+    /// With fresh searches in place after every rise on the route, guided by the frozen
+    /// goal distances of the last search that certified them.
+    Fresh,
+}
+
 /// Rises only (hazards raised on the route ahead, some blocking) with the start moving
-/// along the path: the regime of the bounded replans, checked after every step.
-fn run_rises(cells: &[f32], w: usize, h: usize, steps: &[(usize, f64, usize, f32)]) {
+/// along the path: the regime of the bounded replans and of the guided fresh searches,
+/// checked after every step.
+fn run_rises(cells: &[f32], w: usize, h: usize, steps: &[(usize, f64, usize, f32)], mode: Rises) {
     let geometry = GridGeometry::new(w, h, 0.05, 0.0, 0.0);
     let config = PlannerConfig::default();
     let mut reference = Reference::new(w, h, 0.05, cells, &config);
     let mut planner = DStarLite::new(geometry, cells, (0, 0), (w - 1, h - 1), config).unwrap();
-    planner.set_bounded_replans(true);
+    match mode {
+        Rises::Bounded => planner.set_bounded_replans(true),
+        Rises::Fresh => planner.set_fresh_fraction(f64::INFINITY),
+    }
     let Some(mut path) = check_against_reference(&mut planner, &reference) else { return };
     for &(advance, at, radius, value) in steps {
         let robot = path[advance.min(path.len() - 1)];
@@ -904,7 +942,8 @@ proptest! {
             1..12,
         ),
     ) {
-        run_rises(&cells, w, h, &steps);
+        run_rises(&cells, w, h, &steps, Rises::Bounded);
+        run_rises(&cells, w, h, &steps, Rises::Fresh);
     }
 }
 
@@ -993,4 +1032,42 @@ fn repairs_of_rises_on_the_route_are_exact_whatever_budget_interrupts_them() {
         }
     }
     assert!(interrupted >= 9, "the small budgets interrupt the repairs ({interrupted})");
+}
+
+/// Hazards appearing one after another on the route just before the goal's doorway, the
+/// start advancing between them: each fresh search in place is guided by the frozen goal
+/// distances (costs only rose), matches Dijkstra, and expands fewer cells than a new
+/// planner on the same costs.
+#[test]
+fn rises_near_the_goal_are_searched_afresh_guided_by_the_frozen_distances() {
+    let (g, mut costs) = rooms();
+    let config = PlannerConfig::default();
+    let mut planner = DStarLite::new(g, &costs, (100, 100), (15, 10), config).unwrap();
+    let mut reference = Reference::new(120, 120, 0.05, &costs, &config);
+    let mut path = check_against_reference(&mut planner, &reference).unwrap();
+    let (mut ours, mut new_planners) = (0, 0);
+    for step in 0..5 {
+        let robot = path[3];
+        planner.move_start(robot).unwrap();
+        let (cx, cy) = path[path.len() - 6 - step];
+        let mut changes = Vec::new();
+        for y in cy - 1..=cy + 1 {
+            for x in cx - 1..=cx + 1 {
+                let i = y * 120 + x;
+                if costs[i] < 0.7 {
+                    costs[i] = 0.7;
+                    reference.costs[i] = 0.7;
+                    changes.push((i, 0.7));
+                }
+            }
+        }
+        planner.update_costs(&changes).unwrap();
+        let outcome = planner.compute();
+        path = check_against_reference(&mut planner, &reference).unwrap();
+        let fresh = DStarLite::new(g, &costs, robot, (15, 10), config).unwrap().compute();
+        assert_close(outcome.cost().unwrap(), fresh.cost().unwrap(), "guided vs new planner");
+        ours += outcome.expanded();
+        new_planners += fresh.expanded();
+    }
+    assert!(ours * 4 < new_planners * 3, "guided {ours} vs new planners {new_planners} expansions");
 }

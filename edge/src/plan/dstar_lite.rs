@@ -9,7 +9,11 @@
 //! it is raised and lowered again. When a raised cell on the last route, within the
 //! repair's reach (its key below the start's), lies below [`DEFAULT_FRESH_FRACTION`] of the
 //! start's distance, `compute` searches afresh in place (same allocations) instead;
-//! `lac-bench plan` measures both sides of that rule. Rises off the route are repaired:
+//! `lac-bench plan` measures both sides of that rule. While costs have only risen since
+//! the last search that certified its goal distances, that fresh search is guided by those
+//! distances, frozen (`potential`): behind a rise at a bottleneck near the goal it follows
+//! one route to the start instead of the whole region the rise lengthened by the same
+//! amount. Rises off the route are repaired:
 //! in `lac-bench frame` (hazards growing beside the route near the goal) the repairs took
 //! 1.5–7k expansions where fresh searches took 18–33k.
 //!
@@ -22,6 +26,7 @@ use serde::Serialize;
 use super::forward::ForwardSearch;
 use super::goal_bounds::GoalBounds;
 use super::graph::NO_CELL;
+use super::potential::GoalPotential;
 use super::queue::{Key, KeyQueue};
 use super::values::Values;
 use super::{CostGraph, PlanError, PlannerConfig};
@@ -110,6 +115,11 @@ pub struct DStarLite {
     forward: ForwardSearch,
     /// The path of the last `compute` when a bounded replan answered it.
     forward_path: Option<Vec<usize>>,
+    /// Frozen goal distances for the differential fresh searches (see `potential`).
+    pub(super) potential: GoalPotential,
+    /// During a differential fresh search, the constant of its heuristic (keys are then
+    /// rounded and take ties deepest first); `None` otherwise, and between calls.
+    pub(super) differential: Option<f64>,
 }
 
 impl DStarLite {
@@ -152,6 +162,8 @@ impl DStarLite {
             bounds: GoalBounds::default(),
             forward: ForwardSearch::default(),
             forward_path: None,
+            potential: GoalPotential::default(),
+            differential: None,
         };
         planner.reset_search();
         Ok(planner)
@@ -215,6 +227,7 @@ impl DStarLite {
     pub fn set_goal(&mut self, goal: (usize, usize)) -> Result<(), PlanError> {
         self.goal = self.graph.index_of("goal", goal)?;
         self.route.clear();
+        self.potential.invalidate();
         self.reset_search();
         Ok(())
     }
@@ -263,6 +276,7 @@ impl DStarLite {
         for &(index, value) in changes {
             if value < self.graph.effective(index) {
                 self.bounds.invalidate();
+                self.potential.invalidate();
             } else {
                 self.bounds.note_rise();
             }
@@ -328,12 +342,18 @@ impl DStarLite {
         if self.bounded_replans && self.max_expansions.is_none() && self.bounds.usable() {
             return self.compute_bounded();
         }
+        let certified = self.bounds.certified_search();
         // The search below changes g, which the goal bounds read: they hold again once it
         // finishes.
         self.bounds.invalidate();
         if !self.resuming && self.rise_near_goal() {
             tracing::debug!("cost rise near the goal: searching afresh");
+            if let Some((source, threshold)) = certified {
+                let goal_xy = self.graph.cell_of(goal);
+                self.potential.capture(&self.values, &self.graph, source, goal_xy, threshold);
+            }
             self.reset_search();
+            self.begin_differential_search();
         }
         self.rises.clear();
         self.sync_key_modifier();
@@ -341,14 +361,18 @@ impl DStarLite {
         let raised = self.raise_in_bulk(budget);
         let (expanded, finished) = self.search(budget - raised);
         let expanded = expanded + raised;
+        let differential = self.end_differential_search();
         self.resuming = !finished;
         if !finished {
             return self.finish(PlanOutcome::Incomplete { expanded });
         }
         let cost = self.values[start].rhs;
         let outcome = if cost.is_finite() {
-            let cost_key = self.values[start].min();
-            self.bounds.sync(&self.graph, start, goal, cost_key);
+            // A differential search certifies less than the octile one the bounds assume.
+            if !differential {
+                let cost_key = self.values[start].min();
+                self.bounds.sync(&self.graph, start, goal, cost_key);
+            }
             PlanOutcome::Found { cost, expanded }
         } else {
             PlanOutcome::NoPath { expanded }
@@ -429,6 +453,31 @@ impl DStarLite {
         };
         tracing::debug!(?outcome, "bounded replan");
         self.finish(outcome)
+    }
+
+    /// After a reset: when the frozen potential still bounds and certifies the start, the
+    /// fresh search runs with the differential heuristic (the goal's key is redone).
+    fn begin_differential_search(&mut self) {
+        self.differential = self.potential.base_for(&self.graph, self.start, self.start_xy);
+        if self.differential.is_some() {
+            tracing::debug!("fresh search with the frozen goal distances");
+            self.update_vertex(self.goal);
+        }
+    }
+
+    /// Ends a differential search (if one ran): the queue goes back to octile keys, so the
+    /// state is an ordinary D* Lite one for every later call. Returns whether one ran.
+    fn end_differential_search(&mut self) -> bool {
+        if self.differential.take().is_none() {
+            return false;
+        }
+        let mut queue = std::mem::replace(&mut self.queue, KeyQueue::new(0));
+        queue.rekey(|v| {
+            let (x, y) = self.graph.cell_of(v);
+            self.key_at(v, x, y)
+        });
+        self.queue = queue;
+        true
     }
 
     fn reset_search(&mut self) {

@@ -25,6 +25,7 @@ pub(super) struct GoalBounds {
     start_xy: (usize, usize),
     goal: usize,
     goal_xy: (usize, usize),
+    cost: f64,
     threshold: f64,
     raised: Vec<f64>,
     raised_stamp: Vec<u32>,
@@ -39,6 +40,7 @@ impl GoalBounds {
         self.start_xy = graph.cell_of(start);
         self.goal = goal;
         self.goal_xy = graph.cell_of(goal);
+        self.cost = cost;
         self.threshold = cost * (1.0 - THRESHOLD_MARGIN);
         self.epoch = self.epoch.wrapping_add(1);
         if self.epoch == 0 {
@@ -55,6 +57,12 @@ impl GoalBounds {
     /// A cost rose: the bounds still hold and D* Lite has repairs pending.
     pub fn note_rise(&mut self) {
         self.pending = true;
+    }
+
+    /// The start `(x, y)` and cost of the synced search while the bounds hold and `values`
+    /// are still that search's (no search ran since the sync).
+    pub fn certified_search(&self) -> Option<((usize, usize), f64)> {
+        self.valid.then_some((self.start_xy, self.cost))
     }
 
     /// Whether a bounded replan can answer the next `compute`: the bounds hold and D* Lite

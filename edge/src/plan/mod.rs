@@ -11,6 +11,7 @@ mod goal_bounds;
 mod graph;
 mod grid_file;
 mod path;
+mod potential;
 mod queue;
 mod raise;
 mod search;

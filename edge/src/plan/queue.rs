@@ -154,8 +154,21 @@ impl KeyQueue {
             None => false,
         });
         self.heap = entries;
+        self.heapify();
+    }
+
+    /// Gives every entry the key `key` names for its vertex and restores the heap order.
+    pub fn rekey(&mut self, key: impl Fn(usize) -> Key) {
+        for e in &mut self.heap {
+            e.key = key(e.vertex as usize);
+        }
+        self.heapify();
+    }
+
+    /// Floyd's heap construction over the entries as they lie: every inner node sifted
+    /// down, the last first; then every slot recorded.
+    fn heapify(&mut self) {
         let n = self.heap.len();
-        // Floyd's heap construction: sift every inner node down, the last first.
         for i in (0..n.div_ceil(ARITY)).rev() {
             let entry = self.heap[i];
             self.sift_down(i, entry);

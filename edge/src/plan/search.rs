@@ -4,9 +4,14 @@
 
 use super::dstar_lite::DStarLite;
 use super::graph::NEIGHBOUR_OFFSETS;
+use super::potential::round_key;
 use super::queue::Key;
 
 const INF: f64 = f64::INFINITY;
+
+/// Relative size of an improvement a differential search ignores: about a hundred times the
+/// rounding of one sum, so a route of 10 000 steps stays within 1e-9 of its cost.
+const NOISE_IMPROVEMENT: f64 = 1e-13;
 
 impl DStarLite {
     /// Expands cells until the start's cost is known or proven infinite, or `budget`
@@ -36,12 +41,15 @@ impl DStarLite {
                 let gu = vu.rhs;
                 self.values[u].g = gu;
                 self.queue.pop();
+                // A differential search ignores improvements at the level of rounding
+                // noise, which would otherwise redo its deep-first routes (see `potential`).
+                let slack = if self.differential.is_some() { gu * NOISE_IMPROVEMENT } else { 0.0 };
                 for (&(v, c), &(dx, dy)) in edges.iter().zip(&NEIGHBOUR_OFFSETS) {
                     let v = v as usize;
                     // A finite cost implies a neighbour inside the grid.
                     if c.is_finite() && v != goal {
                         let through = c + gu;
-                        if through < self.values[v].rhs {
+                        if through + slack < self.values[v].rhs {
                             self.values[v].rhs = through;
                             self.update_vertex_at(
                                 v,
@@ -81,6 +89,11 @@ impl DStarLite {
         let m = self.values[s].min();
         if m.is_finite() {
             let h = self.graph.octile(x.abs_diff(self.start_xy.0), y.abs_diff(self.start_xy.1));
+            if let Some(base) = self.differential {
+                // Rounded, and ties deepest first (see `potential`).
+                let h = h.max(self.potential.lower_bound(base, s));
+                return Key(round_key(m + h + self.km), -m);
+            }
             Key(m + h + self.km, m)
         } else {
             Key::INFINITE

@@ -108,6 +108,7 @@ impl DStarLite {
         }
         self.sync_key_modifier();
         self.bounds.invalidate();
+        self.potential.invalidate();
         // Leaving cells next to the kept ones become impassable first, so the kept cells
         // stop relying on them (cells further out are no neighbours of kept ones and are
         // dropped as they are); only reached cells (finite g) can be relied on.
