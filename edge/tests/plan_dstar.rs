@@ -1037,37 +1037,48 @@ fn repairs_of_rises_on_the_route_are_exact_whatever_budget_interrupts_them() {
 /// Hazards appearing one after another on the route just before the goal's doorway, the
 /// start advancing between them: each fresh search in place is guided by the frozen goal
 /// distances (costs only rose), matches Dijkstra, and expands fewer cells than a new
-/// planner on the same costs.
+/// planner on the same costs. With a budget, a guided search that runs out is resumed as
+/// an ordinary one and still ends exact.
 #[test]
 fn rises_near_the_goal_are_searched_afresh_guided_by_the_frozen_distances() {
-    let (g, mut costs) = rooms();
-    let config = PlannerConfig::default();
-    let mut planner = DStarLite::new(g, &costs, (100, 100), (15, 10), config).unwrap();
-    let mut reference = Reference::new(120, 120, 0.05, &costs, &config);
-    let mut path = check_against_reference(&mut planner, &reference).unwrap();
-    let (mut ours, mut new_planners) = (0, 0);
-    for step in 0..5 {
-        let robot = path[3];
-        planner.move_start(robot).unwrap();
-        let (cx, cy) = path[path.len() - 6 - step];
-        let mut changes = Vec::new();
-        for y in cy - 1..=cy + 1 {
-            for x in cx - 1..=cx + 1 {
-                let i = y * 120 + x;
-                if costs[i] < 0.7 {
-                    costs[i] = 0.7;
-                    reference.costs[i] = 0.7;
-                    changes.push((i, 0.7));
+    for budget in [None, Some(40), Some(900)] {
+        let (g, mut costs) = rooms();
+        let config = PlannerConfig { max_expansions: budget, ..PlannerConfig::default() };
+        let unbounded = PlannerConfig::default();
+        let mut planner = DStarLite::new(g, &costs, (100, 100), (15, 10), config).unwrap();
+        let mut reference = Reference::new(120, 120, 0.05, &costs, &config);
+        let mut path = check_against_reference(&mut planner, &reference).unwrap();
+        let (mut ours, mut new_planners) = (0, 0);
+        for step in 0..5 {
+            let robot = path[3];
+            planner.move_start(robot).unwrap();
+            let (cx, cy) = path[path.len() - 6 - step];
+            let mut changes = Vec::new();
+            for y in cy - 1..=cy + 1 {
+                for x in cx - 1..=cx + 1 {
+                    let i = y * 120 + x;
+                    if costs[i] < 0.7 {
+                        costs[i] = 0.7;
+                        reference.costs[i] = 0.7;
+                        changes.push((i, 0.7));
+                    }
                 }
             }
+            planner.update_costs(&changes).unwrap();
+            let outcome = planner.compute();
+            path = check_against_reference(&mut planner, &reference).unwrap();
+            let fresh = DStarLite::new(g, &costs, robot, (15, 10), unbounded).unwrap().compute();
+            if budget.is_none() {
+                assert_close(outcome.cost().unwrap(), fresh.cost().unwrap(), "guided vs new");
+            }
+            ours += outcome.expanded();
+            new_planners += fresh.expanded();
         }
-        planner.update_costs(&changes).unwrap();
-        let outcome = planner.compute();
-        path = check_against_reference(&mut planner, &reference).unwrap();
-        let fresh = DStarLite::new(g, &costs, robot, (15, 10), config).unwrap().compute();
-        assert_close(outcome.cost().unwrap(), fresh.cost().unwrap(), "guided vs new planner");
-        ours += outcome.expanded();
-        new_planners += fresh.expanded();
+        if budget.is_none() {
+            assert!(
+                ours * 4 < new_planners * 3,
+                "guided {ours} vs new planners {new_planners} expansions"
+            );
+        }
     }
-    assert!(ours * 4 < new_planners * 3, "guided {ours} vs new planners {new_planners} expansions");
 }
