@@ -5,7 +5,9 @@
 //! against our own planner built from scratch. Replans also report D* Lite's repair alone
 //! and its fresh search in place, the two sides of its fresh-search rule, and the same
 //! drive with the planner's bounded replans on (`bounded_ms`); `*_ns_per_expansion` is
-//! the median time over the median expansions, for ours and for the fresh search in place.
+//! the median time over the median expansions, for ours and for the fresh search in place;
+//! `followup_*` is the replan after each one, with the robot advanced and nothing changed,
+//! which does whatever work the replan left queued.
 
 use std::time::Instant;
 
@@ -178,6 +180,9 @@ struct Samples {
     fresh_expanded: Vec<f64>,
     astar_expanded: Vec<f64>,
     changed_cells: Vec<f64>,
+    /// The next replan after each one: the robot advances, nothing else changes.
+    followup_ms: Vec<f64>,
+    followup_expanded: Vec<f64>,
     max_rel_err: f64,
 }
 
@@ -219,6 +224,12 @@ impl Samples {
             out["ours_from_scratch_ms"] = round(scratch).into();
             out["speedup_vs_scratch"] = round(scratch / ours).into();
             out["changed_cells"] = median(&mut self.changed_cells).into();
+        }
+        if !self.followup_ms.is_empty() {
+            out["followup_ms"] = round(median(&mut self.followup_ms)).into();
+            out["followup_max_ms"] =
+                round(self.followup_ms.iter().copied().fold(0.0, f64::max)).into();
+            out["followup_expanded"] = median(&mut self.followup_expanded).into();
         }
         if !self.repair_ms.is_empty() {
             out["bounded_ms"] = round(median(&mut self.bounded_ms)).into();
@@ -328,8 +339,21 @@ pub fn run(json: bool) -> anyhow::Result<()> {
             let outcome = planner.compute();
             let replanned = planner.path();
             samples.ours_ms.push(ms(t));
-            if !matches!(outcome, PlanOutcome::Found { .. }) || replanned.is_none() {
+            let Some(replanned) =
+                replanned.filter(|_| matches!(outcome, PlanOutcome::Found { .. }))
+            else {
                 bail!("{case}: replan found no path");
+            };
+            // The replan after this one, on a copy: the robot advances along the new path
+            // and nothing else changes, so it does whatever work this one left queued.
+            let mut next = planner.clone();
+            next.move_start(replanned[ADVANCE_CELLS.min(replanned.len() - 1)])?;
+            let t = Instant::now();
+            let followup = next.compute();
+            samples.followup_ms.push(ms(t));
+            samples.followup_expanded.push(followup.expanded() as f64);
+            if followup.cost().is_none() {
+                bail!("{case}: the replan after the replan found no path");
             }
 
             let graph = CostGraph::new(geometry, &world, &config)?;
