@@ -348,9 +348,9 @@ impl DStarLite {
         self.bounds.invalidate();
         if !self.resuming && self.rise_near_goal() {
             tracing::debug!("cost rise near the goal: searching afresh");
-            if let Some((source, threshold)) = certified {
+            if let Some((source, cost)) = certified {
                 let goal_xy = self.graph.cell_of(goal);
-                self.potential.capture(&self.values, &self.graph, source, goal_xy, threshold);
+                self.potential.capture(&self.values, &self.graph, source, goal_xy, cost);
             }
             self.reset_search();
             self.begin_differential_search();

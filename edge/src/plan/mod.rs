@@ -17,6 +17,8 @@ mod raise;
 mod search;
 mod shift;
 mod snap;
+#[cfg(test)]
+mod test_grids;
 mod values;
 
 pub use config::{CornerRule, PlannerConfig};

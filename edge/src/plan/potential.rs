@@ -123,6 +123,8 @@ mod tests {
 
     use proptest::prelude::*;
 
+    use crate::plan::test_grids::cell_value;
+
     use crate::map::GridGeometry;
     use crate::plan::{CostGraph, DStarLite, PlannerConfig};
 
@@ -156,7 +158,7 @@ mod tests {
         #[test]
         fn differential_heuristic_is_admissible_and_consistent_after_rises(
             (w, h, costs, rises, start_pick) in (4usize..20, 4usize..20).prop_flat_map(|(w, h)| {
-                let cell = prop_oneof![6 => Just(0.0f32), 3 => 0.0f32..0.9, 1 => Just(1.0f32)];
+                let cell = cell_value();
                 (
                     Just(w),
                     Just(h),

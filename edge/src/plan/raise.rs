@@ -121,6 +121,8 @@ impl DStarLite {
 mod tests {
     use proptest::prelude::*;
 
+    use crate::plan::test_grids::cell_value;
+
     use crate::map::GridGeometry;
     use crate::plan::{DStarLite, PlannerConfig};
 
@@ -147,7 +149,7 @@ mod tests {
         #[test]
         fn bulk_raise_keeps_the_invariants(
             (w, h, costs, changes, budget) in (4usize..24, 4usize..24).prop_flat_map(|(w, h)| {
-                let cell = prop_oneof![6 => Just(0.0f32), 3 => 0.0f32..0.9, 1 => Just(1.0f32)];
+                let cell = cell_value();
                 (
                     Just(w),
                     Just(h),
